@@ -1,0 +1,105 @@
+#include "model/checkpoint.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <ATen/CPUGeneratorImpl.h>
+
+namespace lidarad::model {
+
+void write_file_atomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  try {
+    write(tmp);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+  // flush the data to disk before the rename makes it visible
+  if (FILE* f = std::fopen(tmp.c_str(), "rb")) {
+    ::fsync(::fileno(f));
+    std::fclose(f);
+  } else {
+    throw std::runtime_error("checkpoint: could not reopen temporary file " + tmp);
+  }
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("checkpoint: could not rename " + tmp + " to " + path + ": " + ec.message());
+  }
+}
+
+void save_archive_atomically(torch::serialize::OutputArchive& archive, const std::string& path) {
+  write_file_atomically(path, [&](const std::string& tmp) { archive.save_to(tmp); });
+}
+
+void load_archive(torch::serialize::InputArchive& archive, const std::string& path) {
+  if (!std::filesystem::exists(path)) throw std::runtime_error("checkpoint: file not found: " + path);
+  try {
+    archive.load_from(path);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("checkpoint: cannot read " + path + " (corrupt or not a checkpoint): " +
+                             e.what_without_backtrace());
+  }
+}
+
+namespace {
+torch::Tensor string_to_tensor(const std::string& s) {
+  auto t = torch::empty({static_cast<int64_t>(s.size())}, torch::kUInt8);
+  std::memcpy(t.data_ptr(), s.data(), s.size());
+  return t;
+}
+std::string tensor_to_string(const torch::Tensor& t) {
+  auto c = t.contiguous().to(torch::kUInt8);
+  return std::string(reinterpret_cast<const char*>(c.data_ptr()), static_cast<size_t>(c.numel()));
+}
+}  // namespace
+
+void write_rng(torch::serialize::OutputArchive& archive, const std::string& key, const std::mt19937_64& rng) {
+  std::ostringstream os;
+  os << rng;
+  archive.write(key, string_to_tensor(os.str()));
+}
+
+void read_rng(torch::serialize::InputArchive& archive, const std::string& key, std::mt19937_64* rng) {
+  torch::Tensor t;
+  archive.read(key, t);
+  std::istringstream is(tensor_to_string(t));
+  is >> *rng;
+  if (!is) throw std::runtime_error("checkpoint: corrupt RNG state under key '" + key + "'");
+}
+
+void write_torch_rng(torch::serialize::OutputArchive& archive, const std::string& key) {
+  auto gen = at::detail::getDefaultCPUGenerator();
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  archive.write(key, gen.get_state());
+}
+
+void read_torch_rng(torch::serialize::InputArchive& archive, const std::string& key) {
+  torch::Tensor state;
+  archive.read(key, state);
+  auto gen = at::detail::getDefaultCPUGenerator();
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  gen.set_state(state);
+}
+
+void write_counter(torch::serialize::OutputArchive& archive, const std::string& key, int64_t value) {
+  archive.write(key, torch::tensor({value}, torch::kInt64));
+}
+
+int64_t read_counter(torch::serialize::InputArchive& archive, const std::string& key) {
+  torch::Tensor t;
+  archive.read(key, t);
+  return t.item<int64_t>();
+}
+
+}  // namespace lidarad::model

@@ -1,0 +1,10 @@
+# lidarad_networks: procedural block generator and importers that write SUMO nets.
+file(GLOB LIDARAD_NETWORKS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(LIDARAD_NETWORKS_SOURCES)
+  add_library(lidarad_networks STATIC ${LIDARAD_NETWORKS_SOURCES})
+  target_link_libraries(lidarad_networks PUBLIC lidarad_cosim)
+  target_compile_options(lidarad_networks PRIVATE ${LIDARAD_WARNINGS})
+else()
+  add_library(lidarad_networks INTERFACE)
+  target_link_libraries(lidarad_networks INTERFACE lidarad_cosim)
+endif()
