@@ -1,0 +1,117 @@
+// Scenarios: the editable ScenarioSpec (a YAML file, docs/scenarios.md) and the immutable,
+// compiled Scenario the env runs (net + road map + candidate routes + traffic + task settings).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cosim/road_map.h"
+#include "cosim/traffic_backend.h"
+
+namespace lidarad::cosim {
+
+/// How background traffic is maintained during an episode.
+enum class TrafficMode {
+  kRespawn,  ///< vehicles that leave the network are replaced at its entries (density kept steady)
+  kBasic,    ///< spawned once at reset, never replaced
+};
+
+/// When an episode counts as a success.
+enum class SuccessRule {
+  kRouteEnd,         ///< MetaDrive: within ±5 m of the end of the final route edge, across its width
+  kRouteCompletion,  ///< ScenarioEnv: route completion above a threshold
+};
+
+/// When the ego counts as out of road.
+enum class OutOfRoadRule {
+  kRoadSurface,      ///< MetaDrive: off every lane/junction surface, over the centre line or road edge
+  kLateralFromPath,  ///< ScenarioEnv: farther than a lateral distance from the reference path
+};
+
+/// MetaDrive's reward coefficients (spec/metadrive-task.md §3).
+struct RewardOptions {
+  double driving = 1.0;        ///< per metre of progress along the reference lane
+  double speed = 0.1;          ///< times speed / 80 km/h, per step
+  double success = 10.0;       ///< terminal value on success (replaces the dense reward)
+  double out_of_road = 5.0;    ///< terminal penalty (the reward becomes -out_of_road)
+  double crash_vehicle = 5.0;  ///< terminal penalty (the reward becomes -crash_vehicle)
+};
+
+/// Map section: exactly one of net_file, blocks, num_blocks is set.
+struct MapSpec {
+  std::string net_file;     ///< absolute path of a SUMO .net.xml ("" when procedural)
+  std::string blocks;       ///< procedural: block letters after the implicit first block
+  int num_blocks = 0;       ///< procedural: number of random blocks
+  int lanes = 3;            ///< procedural: lanes per direction; 0 = random {2, 3}
+  double lane_width = 3.5;  ///< procedural: m; 0 = random U[3.0, 4.5]
+  bool traffic_lights = false;  ///< procedural: traffic lights on X/T junctions
+  bool procedural() const { return net_file.empty(); }
+};
+
+/// A scenario file as written (validated, paths resolved). Editable; compile() it to run it.
+struct ScenarioSpec {
+  std::string file;          ///< the YAML file it came from ("" if built in code)
+  std::string name;          ///< scenario name
+  std::string description;   ///< one line
+  MapSpec map;
+  std::vector<std::string> route_edges;  ///< fixed route (empty = choose per seed)
+  std::string route_from;    ///< start edge (empty = any network entry)
+  std::string route_to;      ///< end edge (empty = any exit reachable from the start)
+  int spawn_lane = -1;       ///< SUMO lane index on the first route edge; -1 = random per seed
+  double spawn_position = 5.0;  ///< m from the start of the first route edge
+  double initial_speed = 0.0;   ///< m/s
+  double density = 0.1;         ///< MetaDrive traffic density in [0, 1]
+  TrafficMode traffic_mode = TrafficMode::kRespawn;
+  double desired_speed_kmh = 30.0;  ///< background vehicles' IDM target speed (MetaDrive: 30 km/h)
+  std::string replay_file;      ///< tracks JSON for log replay ("" = none)
+  bool reactive = false;        ///< replay: hand log vehicles to SUMO's IDM
+  int horizon = 1000;           ///< env steps before truncation
+  RewardOptions reward;
+  SuccessRule success = SuccessRule::kRouteEnd;
+  double success_route_completion = 0.95;
+  OutOfRoadRule out_of_road = OutOfRoadRule::kRoadSurface;
+  double max_lateral_dist = 4.0;  ///< m, for OutOfRoadRule::kLateralFromPath
+  uint64_t train_seed_start = 0;  ///< training seeds [start, start + count)
+  uint64_t train_seed_count = 1000;
+  std::vector<uint64_t> eval_seeds = {10000, 10001, 10002, 10003, 10004};
+
+  /// Checks every field's range; throws InputError naming the file and field.
+  void validate() const;
+};
+
+/// Reads and validates a scenario YAML file. Unknown keys, wrong types and out-of-range values
+/// are InputErrors "file:line: what was expected".
+ScenarioSpec load_scenario_spec(const std::string& path);
+
+/// A background vehicle class (MetaDrive's S/M/L/XL cars) and its sampling probability.
+struct TrafficVehicleClass {
+  VehicleTypeSpec type;
+  double probability = 0.25;
+};
+
+/// The compiled scenario for one net: immutable, shared by every env that runs it.
+struct Scenario {
+  ScenarioSpec spec;
+  std::string net_file;                      ///< absolute path of the SUMO net
+  std::shared_ptr<const RoadMap> map;        ///< the net's road map
+  std::vector<std::vector<int>> routes;      ///< candidate ego routes (edge indices); reset picks one
+  std::vector<std::vector<int>> traffic_routes;  ///< routes for background vehicles (entry -> exit)
+  std::vector<TrafficVehicleClass> vehicle_classes;  ///< background vehicle mix
+  VehicleTypeSpec ego_type;                  ///< the ego's SUMO type (size of the ODE car)
+
+  /// Compiles `spec` on `net_file` (a SUMO net; for procedural specs the generated one).
+  /// Throws InputError when a route edge is unknown or the route does not connect.
+  static std::shared_ptr<const Scenario> compile(const ScenarioSpec& spec, const std::string& net_file);
+};
+
+/// Gives the compiled scenario for an episode seed (procedural maps differ per seed).
+using ScenarioProvider = std::function<std::shared_ptr<const Scenario>(uint64_t seed)>;
+
+/// A provider for a spec with a fixed net: the same Scenario for every seed.
+ScenarioProvider fixed_net_provider(const ScenarioSpec& spec);
+
+}  // namespace lidarad::cosim

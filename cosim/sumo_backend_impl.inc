@@ -1,0 +1,440 @@
+// The SUMO backend, written once for both couplings. Included by libsumo_backend.cpp (with
+// LIDARAD_SUMO_NS = libsumo) and traci_backend.cpp (LIDARAD_SUMO_NS = libtraci): libsumo and
+// libtraci expose the same static API in two namespaces, so one implementation serves both.
+// Expects LIDARAD_SUMO_NS, LIDARAD_BACKEND_CLASS and LIDARAD_BACKEND_KIND to be defined.
+
+namespace lidarad::cosim {
+namespace {
+
+namespace sumo = LIDARAD_SUMO_NS;
+
+constexpr const char* kEgoId = "ego";
+constexpr const char* kBackgroundPrefix = "bg";
+
+// SUMO angle (navigational degrees: 0 = north, clockwise) -> radians CCW from +x
+inline double heading_from_sumo(double angle_deg) { return wrap_angle((90.0 - angle_deg) * M_PI / 180.0); }
+inline double sumo_from_heading(double heading_rad) {
+  double a = 90.0 - heading_rad * 180.0 / M_PI;
+  while (a < 0.0) a += 360.0;
+  while (a >= 360.0) a -= 360.0;
+  return a;
+}
+
+int handle_of(const std::string& id) {
+  if (id.rfind(kBackgroundPrefix, 0) != 0) return -1;
+  try {
+    return std::stoi(id.substr(2));
+  } catch (...) {
+    return -1;
+  }
+}
+
+}  // namespace
+
+class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
+ public:
+  LIDARAD_BACKEND_CLASS();
+  ~LIDARAD_BACKEND_CLASS() override;
+
+  void start(const SumoStartOptions& options) override;
+  void close() override;
+  bool is_running() const override { return running_; }
+  BackendKind kind() const override { return LIDARAD_BACKEND_KIND; }
+  void step() override;
+  double time() const override;
+  void add_vehicle_type(const VehicleTypeSpec& type) override;
+  void add_route(const std::string& route_id, const std::vector<std::string>& edges) override;
+  int add_vehicle(const std::string& route_id, const std::string& type_id, int lane, double pos,
+                  double speed) override;
+  void remove_vehicle(int handle) override;
+  void add_ego(const std::string& route_id, const std::string& type_id, int lane, double pos, double speed) override;
+  bool move_ego(const Pose2& centre, double speed, double length) override;
+  bool ego_in_network() const override { return ego_present_; }
+  const std::vector<TrafficVehicle>& nearby_vehicles() const override { return nearby_; }
+  std::vector<TrafficVehicle> all_vehicles() const override;
+  int arrived_last_step() const override { return arrived_last_step_; }
+  int background_count() const override { return background_count_; }
+  int server_pid() const override { return server_pid_; }
+  int server_port() const override { return port_; }
+
+ private:
+  // SUMO errors become BackendError naming what we were doing (and the server, for TraCI)
+  [[noreturn]] void fail(const std::string& what, const std::exception& e) const;
+  void select() const;
+  void launch(const SumoStartOptions& options);
+  void read_context();
+  void subscribe_ego();
+
+  SumoStartOptions options_;
+  bool running_ = false;
+  bool ego_added_ = false;
+  bool ego_present_ = false;
+  std::string ego_route_;
+  std::string ego_type_;
+  int next_handle_ = 0;
+  int arrived_last_step_ = 0;
+  int background_count_ = 0;
+  std::vector<TrafficVehicle> nearby_;
+  std::string label_;
+  int server_pid_ = -1;
+  int port_ = -1;
+  std::string server_log_;
+  double time_cache_ = 0.0;
+  int ego_reinsertions_ = 0;
+};
+
+}  // namespace lidarad::cosim
+
+namespace lidarad::cosim {
+
+LIDARAD_BACKEND_CLASS::LIDARAD_BACKEND_CLASS() {
+  static int counter = 0;
+  label_ = std::string("lidarad") + std::to_string(counter++);
+}
+
+LIDARAD_BACKEND_CLASS::~LIDARAD_BACKEND_CLASS() {
+  try {
+    close();
+  } catch (...) {
+    // a destructor never throws; close() already reported what it could
+  }
+}
+
+void LIDARAD_BACKEND_CLASS::fail(const std::string& what, const std::exception& e) const {
+#if LIDARAD_IS_TRACI
+  std::string server = " (SUMO server";
+  if (server_pid_ > 0) server += " pid " + std::to_string(server_pid_);
+  if (port_ > 0) server += ", port " + std::to_string(port_);
+  server += ")";
+  std::string log_tail = read_tail(server_log_, 2000);
+  throw BackendError(what + server + ": " + e.what() + (log_tail.empty() ? "" : "\nSUMO's output:\n" + log_tail));
+#else
+  throw BackendError(what + " (libsumo): " + e.what());
+#endif
+}
+
+void LIDARAD_BACKEND_CLASS::select() const {
+#if LIDARAD_IS_TRACI
+  sumo::Simulation::switchConnection(label_);
+#endif
+}
+
+void LIDARAD_BACKEND_CLASS::start(const SumoStartOptions& options) {
+  if (options.net_file.empty()) throw InputError("SUMO: no net file given");
+  if (!std::filesystem::exists(options.net_file))
+    throw InputError(options.net_file + ": SUMO net file not found");
+  if (LIDARAD_BACKEND_KIND == BackendKind::kLibsumo && (options.gui || options.attach_port > 0))
+    throw InputError("SUMO: --gui and --attach need the TraCI backend (--backend traci)");
+  const bool reload = running_ && LIDARAD_BACKEND_KIND == BackendKind::kLibsumo;
+  if (running_ && !reload) close();
+  options_ = options;
+  ego_added_ = ego_present_ = false;
+  time_cache_ = 0.0;
+  nearby_.clear();
+  arrived_last_step_ = 0;
+  background_count_ = 0;
+  next_handle_ = 0;
+  try {
+    if (reload) {
+      sumo::Simulation::load(sumo_arguments(options));
+    } else {
+      launch(options);
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const BackendError&) {
+    throw;
+  } catch (const std::exception& e) {
+    running_ = false;
+    fail("SUMO could not start on " + options.net_file, e);
+  }
+  running_ = true;
+}
+
+void LIDARAD_BACKEND_CLASS::launch(const SumoStartOptions& options) {
+#if LIDARAD_IS_TRACI
+  if (options.attach_port > 0) {
+    port_ = options.attach_port;
+    server_pid_ = -1;
+    sumo::Simulation::init(port_, 10, "localhost", label_);
+    // an attached server (e.g. sumo-gui --remote-port N) was started with its own net: load ours
+    sumo::Simulation::load(sumo_arguments(options));
+    return;
+  }
+  std::string binary = options.sumo_binary.empty() ? (options.gui ? "sumo-gui" : "sumo") : options.sumo_binary;
+  const std::string resolved = find_executable(binary);
+  if (resolved.empty())
+    throw InputError("SUMO binary '" + binary + "' not found (is the 'sumo' package installed? "
+                     "scripts/setup.sh installs it)");
+  if (options.server_port > 0) {
+    if (!port_is_free(options.server_port))
+      throw InputError("TraCI port " + std::to_string(options.server_port) + " is in use; choose another "
+                       "with --port or leave it at 0 for a free one");
+    port_ = options.server_port;
+  } else {
+    port_ = find_free_port();
+  }
+  std::vector<std::string> args = {resolved};
+  for (const auto& a : sumo_arguments(options)) args.push_back(a);
+  args.push_back("--remote-port");
+  args.push_back(std::to_string(port_));
+  if (options.gui) {
+    args.push_back("--start");
+    args.push_back("--quit-on-end");
+  }
+  server_log_ = make_temp_path("lidarad-sumo-" + std::to_string(port_) + ".log");
+  server_pid_ = spawn_process(args, server_log_);
+  // retry the connection until the server listens; give up early if it exited
+  for (int attempt = 0;; ++attempt) {
+    if (!process_alive(server_pid_)) {
+      const int pid = server_pid_;
+      server_pid_ = -1;
+      throw BackendError("SUMO server " + resolved + " (pid " + std::to_string(pid) +
+                         ") exited during start-up:\n" + read_tail(server_log_, 2000));
+    }
+    try {
+      sumo::Simulation::init(port_, 0, "localhost", label_);
+      break;
+    } catch (const std::exception& e) {
+      if (attempt > 200) fail("could not connect to the SUMO server", e);
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    }
+  }
+#else
+  if (libsumo_instances()++ > 0) {
+    --libsumo_instances();
+    throw InputError("libsumo allows one simulation per process; use --backend traci for several");
+  }
+  std::vector<std::string> args = {"sumo"};
+  for (const auto& a : sumo_arguments(options)) args.push_back(a);
+  try {
+    sumo::Simulation::start(args);
+  } catch (...) {
+    --libsumo_instances();
+    throw;
+  }
+#endif
+}
+
+void LIDARAD_BACKEND_CLASS::close() {
+  if (!running_) return;
+  running_ = false;
+  try {
+    select();
+    sumo::Simulation::close();
+  } catch (const std::exception&) {
+    // the server may already be gone; nothing else to release on the SUMO side
+  }
+#if LIDARAD_IS_TRACI
+  if (server_pid_ > 0) {
+    stop_process(server_pid_);
+    server_pid_ = -1;
+  }
+  if (!server_log_.empty()) std::remove(server_log_.c_str());
+#else
+  --libsumo_instances();
+#endif
+}
+
+void LIDARAD_BACKEND_CLASS::step() {
+  if (!running_) throw BackendError("SUMO step called before start()");
+  try {
+    select();
+    sumo::Simulation::step();
+    // count background arrivals, notice a dropped ego
+    arrived_last_step_ = 0;
+    for (const auto& id : sumo::Simulation::getArrivedIDList()) {
+      if (id == kEgoId) {
+        ego_present_ = false;
+      } else {
+        ++arrived_last_step_;
+      }
+    }
+    if (ego_added_ && !ego_present_) {
+      for (const auto& id : sumo::Simulation::getDepartedIDList())
+        if (id == kEgoId) {
+          ego_present_ = true;
+          subscribe_ego();
+        }
+    }
+    background_count_ = sumo::Vehicle::getIDCount() + static_cast<int>(sumo::Simulation::getPendingVehicles().size()) -
+                        (ego_present_ ? 1 : 0);
+    read_context();
+  } catch (const std::exception& e) {
+    fail("SUMO step failed at t=" + std::to_string(time_cache_), e);
+  }
+  time_cache_ += options_.step_length;
+}
+
+double LIDARAD_BACKEND_CLASS::time() const { return time_cache_; }
+
+void LIDARAD_BACKEND_CLASS::add_vehicle_type(const VehicleTypeSpec& type) {
+  try {
+    select();
+    sumo::VehicleType::copy("DEFAULT_VEHTYPE", type.id);
+    sumo::VehicleType::setLength(type.id, type.length);
+    sumo::VehicleType::setWidth(type.id, type.width);
+    sumo::VehicleType::setMaxSpeed(type.id, type.max_speed);
+    sumo::VehicleType::setAccel(type.id, type.accel);
+    sumo::VehicleType::setDecel(type.id, type.decel);
+    sumo::VehicleType::setTau(type.id, type.tau);
+    sumo::VehicleType::setMinGap(type.id, type.min_gap);
+    sumo::VehicleType::setSpeedFactor(type.id, 1.0);
+    sumo::VehicleType::setSpeedDeviation(type.id, 0.0);
+  } catch (const std::exception& e) {
+    fail("could not add vehicle type " + type.id, e);
+  }
+}
+
+void LIDARAD_BACKEND_CLASS::add_route(const std::string& route_id, const std::vector<std::string>& edges) {
+  try {
+    select();
+    sumo::Route::add(route_id, edges);
+  } catch (const std::exception& e) {
+    fail("could not add route " + route_id, e);
+  }
+}
+
+int LIDARAD_BACKEND_CLASS::add_vehicle(const std::string& route_id, const std::string& type_id, int lane,
+                                       double pos, double speed) {
+  const int handle = next_handle_++;
+  const std::string id = kBackgroundPrefix + std::to_string(handle);
+  try {
+    select();
+    sumo::Vehicle::add(id, route_id, type_id, "now", lane < 0 ? "best" : std::to_string(lane),
+                       pos < 0 ? "base" : format_number(pos), speed < 0 ? "max" : format_number(speed));
+  } catch (const std::exception& e) {
+    fail("could not add vehicle " + id + " on route " + route_id, e);
+  }
+  return handle;
+}
+
+void LIDARAD_BACKEND_CLASS::remove_vehicle(int handle) {
+  try {
+    select();
+    sumo::Vehicle::remove(kBackgroundPrefix + std::to_string(handle));
+  } catch (const std::exception& e) {
+    fail("could not remove vehicle bg" + std::to_string(handle), e);
+  }
+}
+
+void LIDARAD_BACKEND_CLASS::add_ego(const std::string& route_id, const std::string& type_id, int lane,
+                                    double pos, double speed) {
+  try {
+    select();
+    sumo::Vehicle::add(kEgoId, route_id, type_id, "now", std::to_string(lane), format_number(pos),
+                       format_number(speed));
+    sumo::Vehicle::setSpeedMode(kEgoId, 0);
+    sumo::Vehicle::setLaneChangeMode(kEgoId, 0);
+  } catch (const std::exception& e) {
+    fail("could not add the ego on route " + route_id, e);
+  }
+  ego_route_ = route_id;
+  ego_type_ = type_id;
+  ego_added_ = true;
+  ego_present_ = false;
+}
+
+void LIDARAD_BACKEND_CLASS::subscribe_ego() {
+  sumo::Vehicle::subscribeContext(kEgoId, libsumo::CMD_GET_VEHICLE_VARIABLE, options_.context_radius,
+                                  {libsumo::VAR_POSITION, libsumo::VAR_ANGLE, libsumo::VAR_SPEED,
+                                   libsumo::VAR_LENGTH, libsumo::VAR_WIDTH});
+}
+
+bool LIDARAD_BACKEND_CLASS::move_ego(const Pose2& centre, double speed, double length) {
+  if (!ego_added_) throw BackendError("move_ego called before add_ego");
+  const double fx = centre.x + 0.5 * length * std::cos(centre.heading);
+  const double fy = centre.y + 0.5 * length * std::sin(centre.heading);
+  const double angle = sumo_from_heading(centre.heading);
+  select();
+  if (!ego_present_) {
+    bool known = true;
+    try {
+      sumo::Vehicle::getRouteIndex(kEgoId);
+    } catch (const libsumo::FatalTraCIError& e) {
+      fail("SUMO connection lost while moving the ego", e);
+    } catch (const std::exception&) {
+      known = false;
+    }
+    if (!known) {
+      // SUMO dropped the ego (it arrived or was removed): insert it again on its route
+      try {
+        sumo::Vehicle::add(kEgoId, ego_route_, ego_type_, "now", "best", "base", "0");
+        sumo::Vehicle::setSpeedMode(kEgoId, 0);
+        sumo::Vehicle::setLaneChangeMode(kEgoId, 0);
+        ++ego_reinsertions_;
+      } catch (const std::exception& e) {
+        fail("could not re-insert the ego", e);
+      }
+    }
+  }
+  try {
+    sumo::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 1);
+    sumo::Vehicle::setSpeed(kEgoId, std::max(0.0, speed));
+    return true;
+  } catch (const libsumo::FatalTraCIError& e) {
+    fail("SUMO connection lost while moving the ego", e);
+  } catch (const std::exception&) {
+    // not mappable onto its route (e.g. far off it): place it exactly instead
+  }
+  try {
+    sumo::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 2);
+    sumo::Vehicle::setSpeed(kEgoId, std::max(0.0, speed));
+    return true;
+  } catch (const libsumo::FatalTraCIError& e) {
+    fail("SUMO connection lost while moving the ego", e);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+void LIDARAD_BACKEND_CLASS::read_context() {
+  nearby_.clear();
+  if (!ego_present_) return;
+  const auto results = sumo::Vehicle::getContextSubscriptionResults(kEgoId);
+  nearby_.reserve(results.size());
+  for (const auto& [id, vars] : results) {
+    if (id == kEgoId) continue;
+    TrafficVehicle v;
+    v.handle = handle_of(id);
+    const auto pos = std::dynamic_pointer_cast<libsumo::TraCIPosition>(vars.at(libsumo::VAR_POSITION));
+    const double angle = std::dynamic_pointer_cast<libsumo::TraCIDouble>(vars.at(libsumo::VAR_ANGLE))->value;
+    v.speed = std::dynamic_pointer_cast<libsumo::TraCIDouble>(vars.at(libsumo::VAR_SPEED))->value;
+    v.box.length = std::dynamic_pointer_cast<libsumo::TraCIDouble>(vars.at(libsumo::VAR_LENGTH))->value;
+    v.box.width = std::dynamic_pointer_cast<libsumo::TraCIDouble>(vars.at(libsumo::VAR_WIDTH))->value;
+    v.box.heading = heading_from_sumo(angle);
+    // SUMO reports the front bumper: move back half a length to the centre
+    v.box.center = Eigen::Vector2d(pos->x, pos->y) -
+                   0.5 * v.box.length * Eigen::Vector2d(std::cos(v.box.heading), std::sin(v.box.heading));
+    nearby_.push_back(v);
+  }
+  // a stable order (by handle) so that everything downstream is deterministic
+  std::sort(nearby_.begin(), nearby_.end(),
+            [](const TrafficVehicle& a, const TrafficVehicle& b) { return a.handle < b.handle; });
+}
+
+std::vector<TrafficVehicle> LIDARAD_BACKEND_CLASS::all_vehicles() const {
+  std::vector<TrafficVehicle> out;
+  try {
+    select();
+    for (const auto& id : sumo::Vehicle::getIDList()) {
+      if (id == kEgoId) continue;
+      TrafficVehicle v;
+      v.handle = handle_of(id);
+      const auto pos = sumo::Vehicle::getPosition(id);
+      v.box.heading = heading_from_sumo(sumo::Vehicle::getAngle(id));
+      v.box.length = sumo::Vehicle::getLength(id);
+      v.box.width = sumo::Vehicle::getWidth(id);
+      v.speed = sumo::Vehicle::getSpeed(id);
+      v.box.center = Eigen::Vector2d(pos.x, pos.y) -
+                     0.5 * v.box.length * Eigen::Vector2d(std::cos(v.box.heading), std::sin(v.box.heading));
+      out.push_back(v);
+    }
+  } catch (const std::exception& e) {
+    fail("could not list vehicles", e);
+  }
+  std::sort(out.begin(), out.end(), [](const TrafficVehicle& a, const TrafficVehicle& b) { return a.handle < b.handle; });
+  return out;
+}
+
+}  // namespace lidarad::cosim

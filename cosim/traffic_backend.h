@@ -1,0 +1,116 @@
+// The one adapter around SUMO: libsumo (in process) and TraCI (a sumo server over a socket).
+//
+// SUMO string ids, navigational angles, front-bumper positions and INVALID_DOUBLE_VALUE stop at
+// this boundary: everything above it sees vehicle centres, headings in radians counter-clockwise
+// from +x (east), metres and m/s.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cosim/geometry.h"
+
+namespace lidarad::cosim {
+
+/// Which SUMO coupling to use.
+enum class BackendKind {
+  kLibsumo,  ///< in-process libsumo: fastest; one per process (a libsumo limit)
+  kTraci,    ///< a sumo / sumo-gui server over TraCI (libtraci): several per process, GUI possible
+};
+
+/// Parses "libsumo" / "traci"; throws InputError naming the value otherwise.
+BackendKind parse_backend_kind(const std::string& name);
+std::string to_string(BackendKind kind);
+
+/// How to start (or attach to) SUMO. Every field has the default the task uses.
+struct SumoStartOptions {
+  std::string net_file;            ///< SUMO .net.xml (required)
+  unsigned long long seed = 0;     ///< SUMO --seed
+  double step_length = 0.1;        ///< s, SUMO --step-length (one env step)
+  bool gui = false;                ///< TraCI only: run sumo-gui instead of sumo
+  int attach_port = 0;             ///< TraCI only: > 0 attaches to a server already listening here
+  int server_port = 0;             ///< TraCI only: port for a server we start; 0 = a free port
+  std::string sumo_binary;         ///< TraCI only: server binary; empty = `sumo` / `sumo-gui`
+  double context_radius = 80.0;    ///< m, radius around the ego within which vehicles are reported
+  std::vector<std::string> extra_args;  ///< appended to SUMO's command line
+};
+
+/// A SUMO vehicle type (size and IDM parameters; car-following is IDM, lane changing LC2013).
+struct VehicleTypeSpec {
+  std::string id;           ///< type id
+  double length = 4.515;    ///< m
+  double width = 1.852;     ///< m
+  double max_speed = 8.33;  ///< m/s, desired (IDM v0) speed
+  double accel = 2.6;       ///< m/s^2, IDM a
+  double decel = 4.5;       ///< m/s^2, IDM b
+  double tau = 1.0;         ///< s, IDM time headway T
+  double min_gap = 2.5;     ///< m, IDM s0
+};
+
+/// A vehicle as the env sees it.
+struct TrafficVehicle {
+  int handle = -1;       ///< our id of the vehicle (>= 0); the ego is never reported
+  OrientedBox box;       ///< centre (m, world), heading (rad CCW from +x), length and width (m)
+  double speed = 0.0;    ///< m/s along its heading
+};
+
+/// One SUMO simulation. Not thread-safe; a libsumo backend must be the only one in its process.
+class TrafficBackend {
+ public:
+  virtual ~TrafficBackend() = default;
+
+  /// (Re)starts the simulation on options.net_file with options.seed; a running simulation is
+  /// replaced (libsumo reloads in place). Throws BackendError with SUMO's message on failure.
+  virtual void start(const SumoStartOptions& options) = 0;
+  /// Ends the simulation (and the server we started). Safe to call twice.
+  virtual void close() = 0;
+  virtual bool is_running() const = 0;
+  virtual BackendKind kind() const = 0;
+
+  /// Advances SUMO by one step. Throws BackendError naming the server if it died.
+  virtual void step() = 0;
+  /// Simulation time in s.
+  virtual double time() const = 0;
+
+  virtual void add_vehicle_type(const VehicleTypeSpec& type) = 0;
+  virtual void add_route(const std::string& route_id, const std::vector<std::string>& edges) = 0;
+  /// Inserts a background vehicle at the next step; `lane` < 0 = SUMO's "best" lane, `pos` < 0 =
+  /// "base"; speed in m/s or < 0 for "max". Returns its handle.
+  virtual int add_vehicle(const std::string& route_id, const std::string& type_id, int lane, double pos,
+                          double speed) = 0;
+  /// Removes a background vehicle now.
+  virtual void remove_vehicle(int handle) = 0;
+
+  /// Inserts the ego on `route_id` (speed mode 0, lane-change mode 0: SUMO never moves it itself)
+  /// and subscribes to the vehicles around it.
+  virtual void add_ego(const std::string& route_id, const std::string& type_id, int lane, double pos,
+                       double speed) = 0;
+  /// Places the ego (centre pose, m/s) for the next step, mapped onto its route when possible.
+  /// Re-inserts it first if SUMO dropped it. Returns false when SUMO could not place it.
+  virtual bool move_ego(const Pose2& centre, double speed, double length) = 0;
+  /// True while SUMO has the ego in its network.
+  virtual bool ego_in_network() const = 0;
+
+  /// Vehicles within options.context_radius of the ego after the last step (ego excluded).
+  virtual const std::vector<TrafficVehicle>& nearby_vehicles() const = 0;
+  /// Every background vehicle in the network after the last step (slower: one query each).
+  virtual std::vector<TrafficVehicle> all_vehicles() const = 0;
+  /// Background vehicles that left the network during the last step.
+  virtual int arrived_last_step() const = 0;
+  /// Background vehicles currently in the network plus those waiting for insertion.
+  virtual int background_count() const = 0;
+  /// Process id of the SUMO server we started (TraCI), or -1.
+  virtual int server_pid() const { return -1; }
+  /// Port of the TraCI connection, or -1.
+  virtual int server_port() const { return -1; }
+};
+
+/// Creates a backend of `kind`. A second live libsumo backend in one process is an error.
+std::unique_ptr<TrafficBackend> make_traffic_backend(BackendKind kind);
+
+/// The SUMO command line (without the binary) for `options`: step length, seed, collision
+/// handling (warn, junctions checked, min-gap factor 0), no teleports, IDM car following.
+std::vector<std::string> sumo_arguments(const SumoStartOptions& options);
+
+}  // namespace lidarad::cosim
