@@ -203,6 +203,13 @@ std::shared_ptr<const Scenario> Scenario::compile(const ScenarioSpec& spec, cons
         auto r = map.shortest_route(a, b);
         if (!r.empty() && (a != b || starts.size() == 1)) sc->routes.push_back(r);
       }
+    // a route back out where it came in (a U-turn through a roundabout) only when nothing else
+    std::vector<std::vector<int>> forward;
+    for (const auto& r : sc->routes) {
+      const auto& opp = map.opposite_edges(r.front());
+      if (std::find(opp.begin(), opp.end(), r.back()) == opp.end()) forward.push_back(r);
+    }
+    if (!forward.empty()) sc->routes = forward;
     if (sc->routes.empty())
       throw InputError(where + ": no drivable route" +
                        (spec.route_from.empty() ? std::string() : " from '" + spec.route_from + "'") +

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 
-<!-- generated on 2026-12-13 20:10:17 by Eclipse SUMO netconvert Version 1.15.0
+<!-- generated on 2026-12-13 20:25:42 by Eclipse SUMO netconvert Version 1.15.0
 <configuration xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/netconvertConfiguration.xsd">
 
     <input>
@@ -19,6 +19,7 @@
 
     <building_defaults>
         <default.lanewidth value="3.5"/>
+        <default.junctions.radius value="10"/>
     </building_defaults>
 
     <junctions>
@@ -38,108 +39,108 @@
     <location netOffset="0.00,0.00" convBoundary="-175.00,-175.00,175.00,175.00" origBoundary="-175.00,-175.00,175.00,175.00" projParameter="!"/>
 
     <edge id=":re_0" function="internal">
-        <lane id=":re_0_0" index="0" speed="7.26" length="8.85" width="3.50" shape="34.82,5.25 32.57,5.56 30.74,6.51 29.34,8.08 28.36,10.29"/>
-        <lane id=":re_0_1" index="1" speed="8.97" length="13.95" width="3.50" shape="34.82,1.75 31.37,2.26 28.56,3.79 26.37,6.35 24.82,9.93"/>
+        <lane id=":re_0_0" index="0" speed="11.29" length="18.23" width="3.50" shape="40.26,5.25 36.03,5.87 32.26,7.73 28.93,10.83 26.05,15.17"/>
+        <lane id=":re_0_1" index="1" speed="12.70" length="23.26" width="3.50" shape="40.26,1.75 35.01,2.56 30.28,4.99 26.05,9.04 22.33,14.71"/>
     </edge>
     <edge id=":re_2" function="internal">
-        <lane id=":re_2_0" index="0" speed="7.26" length="8.85" width="3.50" shape="28.36,-10.29 29.34,-8.08 30.74,-6.51 32.57,-5.56 34.82,-5.25"/>
-        <lane id=":re_2_1" index="1" speed="8.13" length="11.31" width="3.50" shape="28.36,-10.29 29.74,-6.55 31.27,-3.88 32.97,-2.28 34.82,-1.75"/>
+        <lane id=":re_2_0" index="0" speed="11.29" length="18.23" width="3.50" shape="26.05,-15.17 28.93,-10.83 32.26,-7.73 36.03,-5.87 40.26,-5.25"/>
+        <lane id=":re_2_1" index="1" speed="11.90" length="20.34" width="3.50" shape="26.05,-15.17 29.63,-9.30 33.19,-5.11 36.73,-2.59 40.26,-1.75"/>
     </edge>
     <edge id=":re_4" function="internal">
-        <lane id=":re_4_0" index="0" speed="13.89" length="20.73" width="3.50" shape="28.36,-10.29 30.00,-4.38 30.54,-0.00 30.00,4.38 28.36,10.29"/>
-        <lane id=":re_4_1" index="1" speed="13.89" length="20.73" width="3.50" shape="24.82,-9.93 26.44,-4.15 26.98,0.00 26.44,4.15 24.82,9.93"/>
+        <lane id=":re_4_0" index="0" speed="13.89" length="31.17" width="3.50" shape="26.05,-15.17 29.09,-7.59 30.11,0.00 29.09,7.59 26.05,15.17"/>
+        <lane id=":re_4_1" index="1" speed="13.89" length="31.17" width="3.50" shape="22.33,-14.71 25.28,-7.35 26.26,0.00 25.28,7.35 22.33,14.71"/>
     </edge>
     <edge id=":rn_0" function="internal">
-        <lane id=":rn_0_0" index="0" speed="7.26" length="8.85" width="3.50" shape="-5.25,34.82 -5.56,32.57 -6.51,30.74 -8.08,29.34 -10.29,28.36"/>
-        <lane id=":rn_0_1" index="1" speed="8.97" length="13.95" width="3.50" shape="-1.75,34.82 -2.26,31.37 -3.79,28.56 -6.35,26.37 -9.93,24.82"/>
+        <lane id=":rn_0_0" index="0" speed="11.29" length="18.23" width="3.50" shape="-5.25,40.26 -5.87,36.03 -7.73,32.26 -10.83,28.93 -15.17,26.05"/>
+        <lane id=":rn_0_1" index="1" speed="12.70" length="23.26" width="3.50" shape="-1.75,40.26 -2.56,35.01 -4.99,30.28 -9.04,26.05 -14.71,22.33"/>
     </edge>
     <edge id=":rn_2" function="internal">
-        <lane id=":rn_2_0" index="0" speed="7.26" length="8.85" width="3.50" shape="10.29,28.36 8.08,29.34 6.51,30.74 5.56,32.57 5.25,34.82"/>
-        <lane id=":rn_2_1" index="1" speed="8.13" length="11.31" width="3.50" shape="10.29,28.36 6.55,29.74 3.88,31.27 2.28,32.97 1.75,34.82"/>
+        <lane id=":rn_2_0" index="0" speed="11.29" length="18.23" width="3.50" shape="15.17,26.05 10.83,28.93 7.73,32.26 5.87,36.03 5.25,40.26"/>
+        <lane id=":rn_2_1" index="1" speed="11.90" length="20.34" width="3.50" shape="15.17,26.05 9.30,29.63 5.11,33.19 2.59,36.73 1.75,40.26"/>
     </edge>
     <edge id=":rn_4" function="internal">
-        <lane id=":rn_4_0" index="0" speed="13.89" length="20.73" width="3.50" shape="10.29,28.36 4.38,30.00 0.00,30.54 -4.38,30.00 -10.29,28.36"/>
-        <lane id=":rn_4_1" index="1" speed="13.89" length="20.73" width="3.50" shape="9.93,24.82 4.15,26.44 -0.00,26.98 -4.15,26.44 -9.93,24.82"/>
+        <lane id=":rn_4_0" index="0" speed="13.89" length="31.17" width="3.50" shape="15.17,26.05 7.59,29.09 -0.00,30.11 -7.59,29.09 -15.17,26.05"/>
+        <lane id=":rn_4_1" index="1" speed="13.89" length="31.17" width="3.50" shape="14.71,22.33 7.35,25.28 -0.00,26.26 -7.35,25.28 -14.71,22.33"/>
     </edge>
     <edge id=":rs_0" function="internal">
-        <lane id=":rs_0_0" index="0" speed="7.26" length="8.85" width="3.50" shape="5.25,-34.82 5.56,-32.57 6.51,-30.74 8.08,-29.34 10.29,-28.36"/>
-        <lane id=":rs_0_1" index="1" speed="8.97" length="13.95" width="3.50" shape="1.75,-34.82 2.26,-31.37 3.79,-28.56 6.35,-26.37 9.93,-24.82"/>
+        <lane id=":rs_0_0" index="0" speed="11.29" length="18.23" width="3.50" shape="5.25,-40.26 5.87,-36.03 7.73,-32.26 10.83,-28.93 15.17,-26.05"/>
+        <lane id=":rs_0_1" index="1" speed="12.70" length="23.26" width="3.50" shape="1.75,-40.26 2.56,-35.01 4.99,-30.28 9.04,-26.05 14.71,-22.33"/>
     </edge>
     <edge id=":rs_2" function="internal">
-        <lane id=":rs_2_0" index="0" speed="7.26" length="8.85" width="3.50" shape="-10.29,-28.36 -8.08,-29.34 -6.51,-30.74 -5.56,-32.57 -5.25,-34.82"/>
-        <lane id=":rs_2_1" index="1" speed="8.13" length="11.31" width="3.50" shape="-10.29,-28.36 -6.55,-29.74 -3.88,-31.27 -2.28,-32.97 -1.75,-34.82"/>
+        <lane id=":rs_2_0" index="0" speed="11.29" length="18.23" width="3.50" shape="-15.17,-26.05 -10.83,-28.93 -7.73,-32.26 -5.87,-36.03 -5.25,-40.26"/>
+        <lane id=":rs_2_1" index="1" speed="11.90" length="20.34" width="3.50" shape="-15.17,-26.05 -9.30,-29.63 -5.11,-33.19 -2.59,-36.73 -1.75,-40.26"/>
     </edge>
     <edge id=":rs_4" function="internal">
-        <lane id=":rs_4_0" index="0" speed="13.89" length="20.73" width="3.50" shape="-10.29,-28.36 -4.38,-30.00 -0.00,-30.54 4.38,-30.00 10.29,-28.36"/>
-        <lane id=":rs_4_1" index="1" speed="13.89" length="20.73" width="3.50" shape="-9.93,-24.82 -4.15,-26.44 0.00,-26.98 4.15,-26.44 9.93,-24.82"/>
+        <lane id=":rs_4_0" index="0" speed="13.89" length="31.17" width="3.50" shape="-15.17,-26.05 -7.59,-29.09 0.00,-30.11 7.59,-29.09 15.17,-26.05"/>
+        <lane id=":rs_4_1" index="1" speed="13.89" length="31.17" width="3.50" shape="-14.71,-22.33 -7.35,-25.28 0.00,-26.26 7.35,-25.28 14.71,-22.33"/>
     </edge>
     <edge id=":rw_0" function="internal">
-        <lane id=":rw_0_0" index="0" speed="7.26" length="8.85" width="3.50" shape="-28.36,10.29 -29.34,8.08 -30.74,6.51 -32.57,5.56 -34.82,5.25"/>
-        <lane id=":rw_0_1" index="1" speed="8.13" length="11.31" width="3.50" shape="-28.36,10.29 -29.74,6.55 -31.27,3.88 -32.97,2.28 -34.82,1.75"/>
+        <lane id=":rw_0_0" index="0" speed="11.29" length="18.23" width="3.50" shape="-26.05,15.17 -28.93,10.83 -32.26,7.73 -36.03,5.87 -40.26,5.25"/>
+        <lane id=":rw_0_1" index="1" speed="11.90" length="20.34" width="3.50" shape="-26.05,15.17 -29.63,9.30 -33.19,5.11 -36.73,2.59 -40.26,1.75"/>
     </edge>
     <edge id=":rw_2" function="internal">
-        <lane id=":rw_2_0" index="0" speed="13.89" length="20.73" width="3.50" shape="-28.36,10.29 -30.00,4.38 -30.54,0.00 -30.00,-4.38 -28.36,-10.29"/>
-        <lane id=":rw_2_1" index="1" speed="13.89" length="20.73" width="3.50" shape="-24.82,9.93 -26.44,4.15 -26.98,-0.00 -26.44,-4.15 -24.82,-9.93"/>
+        <lane id=":rw_2_0" index="0" speed="13.89" length="31.17" width="3.50" shape="-26.05,15.17 -29.09,7.59 -30.11,-0.00 -29.09,-7.59 -26.05,-15.17"/>
+        <lane id=":rw_2_1" index="1" speed="13.89" length="31.17" width="3.50" shape="-22.33,14.71 -25.28,7.35 -26.26,-0.00 -25.28,-7.35 -22.33,-14.71"/>
     </edge>
     <edge id=":rw_4" function="internal">
-        <lane id=":rw_4_0" index="0" speed="7.26" length="8.85" width="3.50" shape="-34.82,-5.25 -32.57,-5.56 -30.74,-6.51 -29.34,-8.08 -28.36,-10.29"/>
-        <lane id=":rw_4_1" index="1" speed="8.97" length="13.95" width="3.50" shape="-34.82,-1.75 -31.37,-2.26 -28.56,-3.79 -26.37,-6.35 -24.82,-9.93"/>
+        <lane id=":rw_4_0" index="0" speed="11.29" length="18.23" width="3.50" shape="-40.26,-5.25 -36.03,-5.87 -32.26,-7.73 -28.93,-10.83 -26.05,-15.17"/>
+        <lane id=":rw_4_1" index="1" speed="12.70" length="23.26" width="3.50" shape="-40.26,-1.75 -35.01,-2.56 -30.28,-4.99 -26.05,-9.04 -22.33,-14.71"/>
     </edge>
 
     <edge id="in_e" from="oe" to="re" priority="-1">
-        <lane id="in_e_0" index="0" speed="13.89" length="140.18" width="3.50" shape="175.00,5.25 34.82,5.25"/>
-        <lane id="in_e_1" index="1" speed="13.89" length="140.18" width="3.50" shape="175.00,1.75 34.82,1.75"/>
+        <lane id="in_e_0" index="0" speed="13.89" length="134.74" width="3.50" shape="175.00,5.25 40.26,5.25"/>
+        <lane id="in_e_1" index="1" speed="13.89" length="134.74" width="3.50" shape="175.00,1.75 40.26,1.75"/>
     </edge>
     <edge id="in_n" from="on" to="rn" priority="-1">
-        <lane id="in_n_0" index="0" speed="13.89" length="140.18" width="3.50" shape="-5.25,175.00 -5.25,34.82"/>
-        <lane id="in_n_1" index="1" speed="13.89" length="140.18" width="3.50" shape="-1.75,175.00 -1.75,34.82"/>
+        <lane id="in_n_0" index="0" speed="13.89" length="134.74" width="3.50" shape="-5.25,175.00 -5.25,40.26"/>
+        <lane id="in_n_1" index="1" speed="13.89" length="134.74" width="3.50" shape="-1.75,175.00 -1.75,40.26"/>
     </edge>
     <edge id="in_s" from="os" to="rs" priority="-1">
-        <lane id="in_s_0" index="0" speed="13.89" length="140.18" width="3.50" shape="5.25,-175.00 5.25,-34.82"/>
-        <lane id="in_s_1" index="1" speed="13.89" length="140.18" width="3.50" shape="1.75,-175.00 1.75,-34.82"/>
+        <lane id="in_s_0" index="0" speed="13.89" length="134.74" width="3.50" shape="5.25,-175.00 5.25,-40.26"/>
+        <lane id="in_s_1" index="1" speed="13.89" length="134.74" width="3.50" shape="1.75,-175.00 1.75,-40.26"/>
     </edge>
     <edge id="in_w" from="ow" to="rw" priority="-1">
-        <lane id="in_w_0" index="0" speed="13.89" length="140.18" width="3.50" shape="-175.00,-5.25 -34.82,-5.25"/>
-        <lane id="in_w_1" index="1" speed="13.89" length="140.18" width="3.50" shape="-175.00,-1.75 -34.82,-1.75"/>
+        <lane id="in_w_0" index="0" speed="13.89" length="134.74" width="3.50" shape="-175.00,-5.25 -40.26,-5.25"/>
+        <lane id="in_w_1" index="1" speed="13.89" length="134.74" width="3.50" shape="-175.00,-1.75 -40.26,-1.75"/>
     </edge>
     <edge id="out_e" from="re" to="oe" priority="-1">
-        <lane id="out_e_0" index="0" speed="13.89" length="140.18" width="3.50" shape="34.82,-5.25 175.00,-5.25"/>
-        <lane id="out_e_1" index="1" speed="13.89" length="140.18" width="3.50" shape="34.82,-1.75 175.00,-1.75"/>
+        <lane id="out_e_0" index="0" speed="13.89" length="134.74" width="3.50" shape="40.26,-5.25 175.00,-5.25"/>
+        <lane id="out_e_1" index="1" speed="13.89" length="134.74" width="3.50" shape="40.26,-1.75 175.00,-1.75"/>
     </edge>
     <edge id="out_n" from="rn" to="on" priority="-1">
-        <lane id="out_n_0" index="0" speed="13.89" length="140.18" width="3.50" shape="5.25,34.82 5.25,175.00"/>
-        <lane id="out_n_1" index="1" speed="13.89" length="140.18" width="3.50" shape="1.75,34.82 1.75,175.00"/>
+        <lane id="out_n_0" index="0" speed="13.89" length="134.74" width="3.50" shape="5.25,40.26 5.25,175.00"/>
+        <lane id="out_n_1" index="1" speed="13.89" length="134.74" width="3.50" shape="1.75,40.26 1.75,175.00"/>
     </edge>
     <edge id="out_s" from="rs" to="os" priority="-1">
-        <lane id="out_s_0" index="0" speed="13.89" length="140.18" width="3.50" shape="-5.25,-34.82 -5.25,-175.00"/>
-        <lane id="out_s_1" index="1" speed="13.89" length="140.18" width="3.50" shape="-1.75,-34.82 -1.75,-175.00"/>
+        <lane id="out_s_0" index="0" speed="13.89" length="134.74" width="3.50" shape="-5.25,-40.26 -5.25,-175.00"/>
+        <lane id="out_s_1" index="1" speed="13.89" length="134.74" width="3.50" shape="-1.75,-40.26 -1.75,-175.00"/>
     </edge>
     <edge id="out_w" from="rw" to="ow" priority="-1">
-        <lane id="out_w_0" index="0" speed="13.89" length="140.18" width="3.50" shape="-34.82,5.25 -175.00,5.25"/>
-        <lane id="out_w_1" index="1" speed="13.89" length="140.18" width="3.50" shape="-34.82,1.75 -175.00,1.75"/>
+        <lane id="out_w_0" index="0" speed="13.89" length="134.74" width="3.50" shape="-40.26,5.25 -175.00,5.25"/>
+        <lane id="out_w_1" index="1" speed="13.89" length="134.74" width="3.50" shape="-40.26,1.75 -175.00,1.75"/>
     </edge>
     <edge id="ring_en" from="re" to="rn" priority="-1" shape="25.00,0.00 24.52,4.88 23.10,9.57 20.79,13.89 17.68,17.68 13.89,20.79 9.57,23.10 4.88,24.52 0.00,25.00">
-        <lane id="ring_en_0" index="0" speed="13.89" length="24.04" width="3.50" shape="28.36,10.29 27.97,11.59 25.17,16.82 21.41,21.41 16.82,25.17 11.59,27.97 10.29,28.36"/>
-        <lane id="ring_en_1" index="1" speed="13.89" length="24.04" width="3.50" shape="24.82,9.93 24.72,10.24 22.25,14.87 18.92,18.92 14.87,22.25 10.24,24.72 9.93,24.82"/>
+        <lane id="ring_en_0" index="0" speed="13.89" length="13.22" width="3.50" shape="26.05,15.17 25.17,16.82 21.41,21.41 16.82,25.17 15.17,26.05"/>
+        <lane id="ring_en_1" index="1" speed="13.89" length="13.22" width="3.50" shape="22.33,14.71 22.25,14.87 18.92,18.92 14.87,22.25 14.71,22.33"/>
     </edge>
     <edge id="ring_nw" from="rn" to="rw" priority="-1" shape="0.00,25.00 -4.88,24.52 -9.57,23.10 -13.89,20.79 -17.68,17.68 -20.79,13.89 -23.10,9.57 -24.52,4.88 -25.00,0.00">
-        <lane id="ring_nw_0" index="0" speed="13.89" length="24.04" width="3.50" shape="-10.29,28.36 -11.59,27.97 -16.82,25.17 -21.41,21.41 -25.17,16.82 -27.97,11.59 -28.36,10.29"/>
-        <lane id="ring_nw_1" index="1" speed="13.89" length="24.04" width="3.50" shape="-9.93,24.82 -10.24,24.72 -14.87,22.25 -18.92,18.92 -22.25,14.87 -24.72,10.24 -24.82,9.93"/>
+        <lane id="ring_nw_0" index="0" speed="13.89" length="13.22" width="3.50" shape="-15.17,26.05 -16.82,25.17 -21.41,21.41 -25.17,16.82 -26.05,15.17"/>
+        <lane id="ring_nw_1" index="1" speed="13.89" length="13.22" width="3.50" shape="-14.71,22.33 -14.87,22.25 -18.92,18.92 -22.25,14.87 -22.33,14.71"/>
     </edge>
     <edge id="ring_se" from="rs" to="re" priority="-1" shape="0.00,-25.00 4.88,-24.52 9.57,-23.10 13.89,-20.79 17.68,-17.68 20.79,-13.89 23.10,-9.57 24.52,-4.88 25.00,0.00">
-        <lane id="ring_se_0" index="0" speed="13.89" length="24.04" width="3.50" shape="10.29,-28.36 11.59,-27.97 16.82,-25.17 21.41,-21.41 25.17,-16.82 27.97,-11.59 28.36,-10.29"/>
-        <lane id="ring_se_1" index="1" speed="13.89" length="24.04" width="3.50" shape="9.93,-24.82 10.24,-24.72 14.87,-22.25 18.92,-18.92 22.25,-14.87 24.72,-10.24 24.82,-9.93"/>
+        <lane id="ring_se_0" index="0" speed="13.89" length="13.22" width="3.50" shape="15.17,-26.05 16.82,-25.17 21.41,-21.41 25.17,-16.82 26.05,-15.17"/>
+        <lane id="ring_se_1" index="1" speed="13.89" length="13.22" width="3.50" shape="14.71,-22.33 14.87,-22.25 18.92,-18.92 22.25,-14.87 22.33,-14.71"/>
     </edge>
     <edge id="ring_ws" from="rw" to="rs" priority="-1" shape="-25.00,0.00 -24.52,-4.88 -23.10,-9.57 -20.79,-13.89 -17.68,-17.68 -13.89,-20.79 -9.57,-23.10 -4.88,-24.52 0.00,-25.00">
-        <lane id="ring_ws_0" index="0" speed="13.89" length="24.04" width="3.50" shape="-28.36,-10.29 -27.97,-11.59 -25.17,-16.82 -21.41,-21.41 -16.82,-25.17 -11.59,-27.97 -10.29,-28.36"/>
-        <lane id="ring_ws_1" index="1" speed="13.89" length="24.04" width="3.50" shape="-24.82,-9.93 -24.72,-10.24 -22.25,-14.87 -18.92,-18.92 -14.87,-22.25 -10.24,-24.72 -9.93,-24.82"/>
+        <lane id="ring_ws_0" index="0" speed="13.89" length="13.22" width="3.50" shape="-26.05,-15.17 -25.17,-16.82 -21.41,-21.41 -16.82,-25.17 -15.17,-26.05"/>
+        <lane id="ring_ws_1" index="1" speed="13.89" length="13.22" width="3.50" shape="-22.33,-14.71 -22.25,-14.87 -18.92,-18.92 -14.87,-22.25 -14.71,-22.33"/>
     </edge>
 
     <junction id="oe" type="dead_end" x="175.00" y="0.00" incLanes="out_e_0 out_e_1" intLanes="" shape="175.00,0.00 175.00,-7.00 175.00,0.00"/>
     <junction id="on" type="dead_end" x="0.00" y="175.00" incLanes="out_n_0 out_n_1" intLanes="" shape="0.00,175.00 7.00,175.00 0.00,175.00"/>
     <junction id="os" type="dead_end" x="0.00" y="-175.00" incLanes="out_s_0 out_s_1" intLanes="" shape="0.00,-175.00 -7.00,-175.00 0.00,-175.00"/>
     <junction id="ow" type="dead_end" x="-175.00" y="0.00" incLanes="out_w_0 out_w_1" intLanes="" shape="-175.00,0.00 -175.00,7.00 -175.00,0.00"/>
-    <junction id="re" type="priority" x="25.00" y="0.00" incLanes="in_e_0 in_e_1 ring_se_0 ring_se_1" intLanes=":re_0_0 :re_0_1 :re_2_0 :re_2_1 :re_4_0 :re_4_1" shape="34.82,7.00 34.82,-7.00 33.33,-7.17 32.69,-7.39 32.10,-7.69 31.58,-8.07 31.13,-8.54 30.73,-9.10 30.40,-9.74 30.14,-10.47 23.00,-9.74 24.03,-7.58 24.80,-5.41 25.32,-3.25 25.57,-1.08 25.57,1.08 25.32,3.25 24.80,5.41 24.03,7.58 23.00,9.74 30.14,10.47 30.73,9.10 31.13,8.54 31.58,8.07 32.10,7.69 32.69,7.39 33.33,7.17 34.04,7.04">
+    <junction id="re" type="priority" x="25.00" y="0.00" incLanes="in_e_0 in_e_1 ring_se_0 ring_se_1" intLanes=":re_0_0 :re_0_1 :re_2_0 :re_2_1 :re_4_0 :re_4_1" shape="40.26,7.00 40.26,-7.00 36.93,-7.42 35.40,-7.93 33.94,-8.66 32.57,-9.59 31.28,-10.74 30.08,-12.09 28.95,-13.64 27.91,-15.41 20.32,-14.46 22.66,-11.25 24.42,-8.03 25.59,-4.82 26.18,-1.61 26.18,1.61 25.59,4.82 24.42,8.03 22.66,11.25 20.32,14.46 27.91,15.41 28.95,13.64 30.08,12.09 31.28,10.74 32.57,9.59 33.94,8.66 35.40,7.93 36.93,7.42 38.55,7.10" radius="9.06">
         <request index="0" response="010000" foes="010000" cont="0"/>
         <request index="1" response="110000" foes="110000" cont="0"/>
         <request index="2" response="000000" foes="000000" cont="0"/>
@@ -147,7 +148,7 @@
         <request index="4" response="000000" foes="000011" cont="0"/>
         <request index="5" response="000000" foes="000010" cont="0"/>
     </junction>
-    <junction id="rn" type="priority" x="0.00" y="25.00" incLanes="in_n_0 in_n_1 ring_en_0 ring_en_1" intLanes=":rn_0_0 :rn_0_1 :rn_2_0 :rn_2_1 :rn_4_0 :rn_4_1" shape="-7.00,34.82 7.00,34.82 7.17,33.33 7.39,32.69 7.69,32.10 8.07,31.58 8.54,31.13 9.10,30.73 9.74,30.40 10.47,30.14 9.74,23.00 7.58,24.03 5.41,24.80 3.25,25.32 1.08,25.57 -1.08,25.57 -3.25,25.32 -5.41,24.80 -7.58,24.03 -9.74,23.00 -10.47,30.14 -9.10,30.73 -8.54,31.13 -8.07,31.58 -7.69,32.10 -7.39,32.69 -7.17,33.33 -7.04,34.04">
+    <junction id="rn" type="priority" x="0.00" y="25.00" incLanes="in_n_0 in_n_1 ring_en_0 ring_en_1" intLanes=":rn_0_0 :rn_0_1 :rn_2_0 :rn_2_1 :rn_4_0 :rn_4_1" shape="-7.00,40.26 7.00,40.26 7.42,36.93 7.93,35.40 8.66,33.94 9.59,32.57 10.74,31.28 12.09,30.08 13.64,28.95 15.41,27.91 14.46,20.32 11.25,22.66 8.03,24.42 4.82,25.59 1.61,26.18 -1.61,26.18 -4.82,25.59 -8.03,24.42 -11.25,22.66 -14.46,20.32 -15.41,27.91 -13.64,28.95 -12.09,30.08 -10.74,31.28 -9.59,32.57 -8.66,33.94 -7.93,35.40 -7.42,36.93 -7.10,38.55" radius="9.06">
         <request index="0" response="010000" foes="010000" cont="0"/>
         <request index="1" response="110000" foes="110000" cont="0"/>
         <request index="2" response="000000" foes="000000" cont="0"/>
@@ -155,7 +156,7 @@
         <request index="4" response="000000" foes="000011" cont="0"/>
         <request index="5" response="000000" foes="000010" cont="0"/>
     </junction>
-    <junction id="rs" type="priority" x="0.00" y="-25.00" incLanes="in_s_0 in_s_1 ring_ws_0 ring_ws_1" intLanes=":rs_0_0 :rs_0_1 :rs_2_0 :rs_2_1 :rs_4_0 :rs_4_1" shape="9.74,-23.00 10.47,-30.14 9.10,-30.73 8.54,-31.13 8.07,-31.58 7.69,-32.10 7.39,-32.69 7.17,-33.33 7.04,-34.04 7.00,-34.82 -7.00,-34.82 -7.17,-33.33 -7.39,-32.69 -7.69,-32.10 -8.07,-31.58 -8.54,-31.13 -9.10,-30.73 -9.74,-30.40 -10.47,-30.14 -9.74,-23.00 -7.58,-24.03 -5.41,-24.80 -3.25,-25.32 -1.08,-25.57 1.08,-25.57 3.25,-25.32 5.41,-24.80 7.58,-24.03">
+    <junction id="rs" type="priority" x="0.00" y="-25.00" incLanes="in_s_0 in_s_1 ring_ws_0 ring_ws_1" intLanes=":rs_0_0 :rs_0_1 :rs_2_0 :rs_2_1 :rs_4_0 :rs_4_1" shape="14.46,-20.32 15.41,-27.91 13.64,-28.95 12.09,-30.08 10.74,-31.28 9.59,-32.57 8.66,-33.94 7.93,-35.40 7.42,-36.93 7.10,-38.55 7.00,-40.26 -7.00,-40.26 -7.42,-36.93 -7.93,-35.40 -8.66,-33.94 -9.59,-32.57 -10.74,-31.28 -12.09,-30.08 -13.64,-28.95 -15.41,-27.91 -14.46,-20.32 -11.25,-22.66 -8.03,-24.42 -4.82,-25.59 -1.61,-26.18 1.61,-26.18 4.82,-25.59 8.03,-24.42 11.25,-22.66" radius="9.06">
         <request index="0" response="010000" foes="010000" cont="0"/>
         <request index="1" response="110000" foes="110000" cont="0"/>
         <request index="2" response="000000" foes="000000" cont="0"/>
@@ -163,7 +164,7 @@
         <request index="4" response="000000" foes="000011" cont="0"/>
         <request index="5" response="000000" foes="000010" cont="0"/>
     </junction>
-    <junction id="rw" type="priority" x="-25.00" y="0.00" incLanes="ring_nw_0 ring_nw_1 in_w_0 in_w_1" intLanes=":rw_0_0 :rw_0_1 :rw_2_0 :rw_2_1 :rw_4_0 :rw_4_1" shape="-30.14,10.47 -23.00,9.74 -24.03,7.58 -24.80,5.41 -25.32,3.25 -25.57,1.08 -25.57,-1.08 -25.32,-3.25 -24.80,-5.41 -24.03,-7.58 -23.00,-9.74 -30.14,-10.47 -30.73,-9.10 -31.13,-8.54 -31.58,-8.07 -32.10,-7.69 -32.69,-7.39 -33.33,-7.17 -34.04,-7.04 -34.82,-7.00 -34.82,7.00 -33.33,7.17 -32.69,7.39 -32.10,7.69 -31.58,8.07 -31.13,8.54 -30.73,9.10 -30.40,9.74">
+    <junction id="rw" type="priority" x="-25.00" y="0.00" incLanes="ring_nw_0 ring_nw_1 in_w_0 in_w_1" intLanes=":rw_0_0 :rw_0_1 :rw_2_0 :rw_2_1 :rw_4_0 :rw_4_1" shape="-27.91,15.41 -20.32,14.46 -22.66,11.25 -24.42,8.03 -25.59,4.82 -26.18,1.61 -26.18,-1.61 -25.59,-4.82 -24.42,-8.03 -22.66,-11.25 -20.32,-14.46 -27.91,-15.41 -28.95,-13.64 -30.08,-12.09 -31.28,-10.74 -32.57,-9.59 -33.94,-8.66 -35.40,-7.93 -36.93,-7.42 -38.55,-7.10 -40.26,-7.00 -40.26,7.00 -36.93,7.42 -35.40,7.93 -33.94,8.66 -32.57,9.59 -31.28,10.74 -30.08,12.09 -28.95,13.64" radius="9.06">
         <request index="0" response="000000" foes="000000" cont="0"/>
         <request index="1" response="000000" foes="000000" cont="0"/>
         <request index="2" response="000000" foes="110000" cont="0"/>

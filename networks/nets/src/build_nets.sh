@@ -6,5 +6,5 @@ python3 make_roundabout.py
 for n in straight roundabout t_intersection; do
   netconvert --node-files "$n.nod.xml" --edge-files "$n.edg.xml" --output-file "../$n.net.xml" \
     --no-turnarounds true --offset.disable-normalization true --junctions.corner-detail 8 \
-    --default.lanewidth 3.5 --no-warnings true --output.street-names false
+    --default.lanewidth 3.5 --default.junctions.radius 10 --no-warnings true --output.street-names false
 done

@@ -1,0 +1,289 @@
+#include "cosim/idm_mobil_driver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace lidarad::cosim {
+namespace {
+
+constexpr double kNone = -1e9;
+constexpr double kFar = 1e4;  // m, gap used when there is no leader
+
+bool in_segment(const RouteSegment& seg, int lane) {
+  return std::find(seg.lanes.begin(), seg.lanes.end(), lane) != seg.lanes.end();
+}
+
+// radius of a lane's bend from its total heading change; infinity for straight lanes
+double lane_radius(const Lane& l) {
+  double turn = 0.0;
+  for (size_t i = 1; i + 1 < l.shape.size(); ++i) {
+    const Eigen::Vector2d a = l.shape[i] - l.shape[i - 1];
+    const Eigen::Vector2d b = l.shape[i + 1] - l.shape[i];
+    if (a.norm() < 1e-9 || b.norm() < 1e-9) continue;
+    turn += wrap_angle(std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x()));
+  }
+  if (std::abs(turn) < 10.0 * M_PI / 180.0) return std::numeric_limits<double>::infinity();
+  return l.length / std::abs(turn);
+}
+
+}  // namespace
+
+void IdmMobilOptions::validate() const {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v)) throw std::invalid_argument(std::string("IdmMobilOptions.") + name + " must be > 0");
+  };
+  positive(desired_speed_kmh, "desired_speed_kmh");
+  positive(max_accel, "max_accel");
+  positive(comfort_decel, "comfort_decel");
+  positive(time_headway, "time_headway");
+  positive(min_gap, "min_gap");
+  positive(delta, "delta");
+  positive(safe_decel, "safe_decel");
+  positive(max_lateral_accel, "max_lateral_accel");
+  positive(stanley_gain, "stanley_gain");
+  positive(stanley_softening, "stanley_softening");
+  positive(conflict_radius, "conflict_radius");
+  if (politeness < 0.0 || politeness > 1.0) throw std::invalid_argument("IdmMobilOptions.politeness must be in [0, 1]");
+  if (lane_change_threshold < 0.0) throw std::invalid_argument("IdmMobilOptions.lane_change_threshold must be >= 0");
+  if (lane_change_cooldown < 0.0) throw std::invalid_argument("IdmMobilOptions.lane_change_cooldown must be >= 0");
+  if (conflict_horizon < 0.0) throw std::invalid_argument("IdmMobilOptions.conflict_horizon must be >= 0");
+  if (speed_gain < 0.0) throw std::invalid_argument("IdmMobilOptions.speed_gain must be >= 0");
+}
+
+IdmMobilDriver::IdmMobilDriver(const IdmMobilOptions& options) : options_(options) { options_.validate(); }
+
+void IdmMobilDriver::begin_episode(const DrivingEnv& env) {
+  target_lane_ = env.route().current_lane() >= 0 ? env.route().current_lane() : env.route().reference_lane();
+  since_change_ = 1e9;
+}
+
+IdmMobilDriver::Path IdmMobilDriver::path_from(const DrivingEnv& env, int lane, int segment) const {
+  const RoadMap& map = *env.scenario().map;
+  const auto& segs = env.route().segments();
+  Path p;
+  p.lanes.push_back(lane);
+  p.offsets.push_back(0.0);
+  double length = map.lane(lane).length;
+  int seg = segment;
+  while (length < 150.0 && p.lanes.size() < 12) {
+    const int last = p.lanes.back();
+    int next = -1;
+    for (int ahead = 1; ahead <= 2 && next < 0 && seg + ahead < static_cast<int>(segs.size()); ++ahead)
+      for (int s : map.lane(last).successors)
+        if (in_segment(segs[static_cast<size_t>(seg + ahead)], s)) {
+          next = s;
+          seg += ahead;
+          break;
+        }
+    if (next < 0) break;
+    p.offsets.push_back(length);
+    p.lanes.push_back(next);
+    length += map.lane(next).length;
+  }
+  return p;
+}
+
+double IdmMobilDriver::along(const DrivingEnv& env, const Path& path, const Eigen::Vector2d& p, double tol) const {
+  const RoadMap& map = *env.scenario().map;
+  for (size_t i = 0; i < path.lanes.size(); ++i) {
+    const Lane& l = map.lane(path.lanes[i]);
+    const LaneCoord c = map.project(path.lanes[i], p);
+    const bool first = i == 0;
+    if (std::abs(c.lateral) <= 0.5 * l.width + tol && c.s <= l.length && (c.s >= 0.0 || (first && c.s > -30.0)))
+      return path.offsets[i] + c.s;
+  }
+  return kNone;
+}
+
+double IdmMobilDriver::idm(double v, double v0, double gap, double dv) const {
+  const auto& o = options_;
+  const double s_star = o.min_gap + std::max(0.0, v * o.time_headway + v * dv / (2.0 * std::sqrt(o.max_accel * o.comfort_decel)));
+  const double free = 1.0 - std::pow(std::max(0.0, v) / std::max(0.1, v0), o.delta);
+  return o.max_accel * (free - (s_star / std::max(0.1, gap)) * (s_star / std::max(0.1, gap)));
+}
+
+void IdmMobilDriver::neighbours(const DrivingEnv& env, const Path& path, double s, double* lead_gap, double* lead_v,
+                                double* follow_gap, double* follow_v) const {
+  *lead_gap = kFar;
+  *lead_v = 0.0;
+  *follow_gap = kFar;
+  *follow_v = 0.0;
+  const double ego_half = 0.5 * env.ego().params().chassis_length;
+  for (const auto& v : env.state().vehicles) {
+    const double sv = along(env, path, v.box.center, 0.3);
+    if (sv < -1e8) continue;
+    const double d = sv - s;
+    const double half = 0.5 * v.box.length;
+    if (d >= 0.0) {
+      const double gap = d - ego_half - half;
+      if (gap < *lead_gap) {
+        *lead_gap = gap;
+        *lead_v = v.speed;
+      }
+    } else {
+      const double gap = -d - ego_half - half;
+      if (gap < *follow_gap) {
+        *follow_gap = gap;
+        *follow_v = v.speed;
+      }
+    }
+  }
+}
+
+double IdmMobilDriver::free_speed(const DrivingEnv& env, const Path& path, double s) const {
+  const RoadMap& map = *env.scenario().map;
+  double v0 = options_.desired_speed_kmh / 3.6;
+  for (size_t i = 0; i < path.lanes.size(); ++i) {
+    const Lane& l = map.lane(path.lanes[i]);
+    const double dist = std::max(0.0, path.offsets[i] - s);
+    if (dist > 100.0) break;
+    double cap = l.speed_limit;
+    const double r = lane_radius(l);
+    if (std::isfinite(r)) cap = std::min(cap, std::sqrt(options_.max_lateral_accel * r));
+    // slow down in time for a lower cap ahead
+    v0 = std::min(v0, std::sqrt(cap * cap + 2.0 * options_.comfort_decel * dist));
+  }
+  return v0;
+}
+
+Action IdmMobilDriver::act(const DrivingEnv& env) {
+  const RoadMap& map = *env.scenario().map;
+  const RouteTracker& route = env.route();
+  const auto& segs = route.segments();
+  const int seg_index = route.current_segment();
+  const RouteSegment& seg = segs[static_cast<size_t>(seg_index)];
+  const Pose2 pose = env.state().ego_pose;
+  const Eigen::Vector2d c(pose.x, pose.y);
+  const double v = std::max(0.0, env.state().ego_speed);
+  const double dt = 0.1;
+  since_change_ += dt;
+
+  int lane = route.current_lane();
+  if (lane < 0 || !in_segment(seg, lane)) lane = route.reference_lane();
+  if (target_lane_ < 0 || !(in_segment(seg, target_lane_) || in_segment(segs[std::min(segs.size() - 1, static_cast<size_t>(seg_index) + 1)], target_lane_)))
+    target_lane_ = lane;
+  if (!in_segment(seg, target_lane_)) target_lane_ = lane;
+
+  // a lane is on the route when its chain reaches the next road (or this is the last road)
+  auto reaches = [&](const Path& p) {
+    if (seg_index + 1 >= static_cast<int>(segs.size())) return true;
+    return p.lanes.size() > 1;
+  };
+  auto path_end_gap = [&](const Path& p, double s) {
+    // a lane that does not continue the route ends in a virtual stopped obstacle
+    if (reaches(p)) return kFar;
+    return map.lane(p.lanes.back()).length - s - 0.5 * env.ego().params().chassis_length;
+  };
+
+  Path cur = path_from(env, target_lane_, seg_index);
+  double s_cur = along(env, cur, c, 2.0);
+  if (s_cur < -1e8) s_cur = map.project(target_lane_, c).s;
+  const double v0 = free_speed(env, cur, s_cur);
+  double lg, lv, fg, fv;
+  neighbours(env, cur, s_cur, &lg, &lv, &fg, &fv);
+  double a_cur = idm(v, v0, std::min(lg, path_end_gap(cur, s_cur)), v - (lg < path_end_gap(cur, s_cur) ? lv : 0.0));
+
+  // MOBIL on the normal road's neighbouring lanes
+  if (!seg.junction && since_change_ > options_.lane_change_cooldown && target_lane_ == lane) {
+    const auto& edge_lanes = map.edge(seg.edge).lanes;
+    const int idx = map.lane(lane).index;
+    double best_gain = options_.lane_change_threshold;
+    int best = -1;
+    const bool must_change = !reaches(cur);
+    for (int d : {+1, -1}) {
+      const int ni = idx + d;
+      if (ni < 0 || ni >= static_cast<int>(edge_lanes.size())) continue;
+      const int cand = edge_lanes[static_cast<size_t>(ni)];
+      Path p = path_from(env, cand, seg_index);
+      const double s = along(env, p, c, 3.0);
+      if (s < -1e8) continue;
+      double clg, clv, cfg, cfv;
+      neighbours(env, p, s, &clg, &clv, &cfg, &cfv);
+      // safety: the new follower must not brake harder than safe_decel
+      const double a_new_follower = cfg < kFar ? idm(cfv, options_.desired_speed_kmh / 3.6, cfg, cfv - v) : 0.0;
+      if (a_new_follower < -options_.safe_decel || cfg < 1.0 || clg < 1.0) continue;
+      const double end_gap = path_end_gap(p, s);
+      const double a_cand = idm(v, free_speed(env, p, s), std::min(clg, end_gap), v - (clg < end_gap ? clv : 0.0));
+      const double a_follower_before = cfg < kFar ? idm(cfv, options_.desired_speed_kmh / 3.6, cfg + clg, cfv - clv) : 0.0;
+      double gain = a_cand - a_cur + options_.politeness * (a_new_follower - a_follower_before);
+      if (must_change && reaches(p)) gain += 10.0;        // strategic: the route continues there
+      if (!must_change && !reaches(p)) gain -= 10.0;      // never leave the route's lanes
+      if (gain > best_gain) {
+        best_gain = gain;
+        best = cand;
+      }
+    }
+    if (best >= 0) {
+      target_lane_ = best;
+      since_change_ = 0.0;
+      cur = path_from(env, target_lane_, seg_index);
+      s_cur = along(env, cur, c, 3.0);
+      if (s_cur < -1e8) s_cur = map.project(target_lane_, c).s;
+      neighbours(env, cur, s_cur, &lg, &lv, &fg, &fv);
+      a_cur = std::min(a_cur, idm(v, v0, std::min(lg, path_end_gap(cur, s_cur)), v - lv));
+    }
+  }
+
+  // crossing traffic: straight-line predictions that meet our path ahead make us yield
+  double a = a_cur;
+  for (const auto& other : env.state().vehicles) {
+    const double rel = std::abs(wrap_angle(other.box.heading - pose.heading));
+    if (rel < 20.0 * M_PI / 180.0 || rel > 160.0 * M_PI / 180.0) continue;
+    const Eigen::Vector2d dir(std::cos(other.box.heading), std::sin(other.box.heading));
+    for (double t = 0.25; t <= options_.conflict_horizon + 1e-9; t += 0.25) {
+      const Eigen::Vector2d po = other.box.center + other.speed * t * dir;
+      const double se = s_cur + std::max(v, 2.0) * t;
+      size_t i = 0;
+      while (i + 1 < cur.lanes.size() && cur.offsets[i + 1] <= se) ++i;
+      const Eigen::Vector2d pe = map.point_at(cur.lanes[i], se - cur.offsets[i]);
+      if ((po - pe).norm() < options_.conflict_radius) {
+        const double gap = std::max(0.1, std::max(v, 2.0) * t - options_.conflict_radius);
+        a = std::min(a, idm(v, v0, gap, v));
+        break;
+      }
+    }
+  }
+
+  // longitudinal command: IDM acceleration as feed-forward through the car's force limits
+  const auto& prm = env.ego().params();
+  const double mass = prm.mass;
+  const double resist = 4.0 * prm.rolling_brake / prm.brake_impulse_dt / mass;  // m/s^2
+  const double throttle_scale = 4.0 * prm.max_engine_force / mass;
+  const double brake_scale = std::min(prm.friction * 9.81, 4.0 * prm.max_brake_force / prm.brake_impulse_dt / mass);
+  double acc_cmd;
+  if (a >= 0.0) acc_cmd = (a + resist) / throttle_scale;
+  else acc_cmd = a / brake_scale;
+  if (v < 0.3 && a < 0.0) acc_cmd = -1.0;  // hold still
+
+  // Stanley steering at the front axle on the target lane's centre line, with the lane's
+  // curvature as feed-forward (tracks tight junction turns without cutting the corner)
+  const Eigen::Vector2d fwd(std::cos(pose.heading), std::sin(pose.heading));
+  const Eigen::Vector2d front = c + prm.front_axle * fwd;
+  double sf = along(env, cur, front, 4.0);
+  if (sf < -1e8) sf = s_cur + prm.front_axle;
+  auto path_heading = [&](double s) {
+    size_t k = 0;
+    while (k + 1 < cur.lanes.size() && cur.offsets[k + 1] <= s) ++k;
+    return map.heading_at(cur.lanes[k], s - cur.offsets[k]);
+  };
+  auto path_point = [&](double s) {
+    size_t k = 0;
+    while (k + 1 < cur.lanes.size() && cur.offsets[k + 1] <= s) ++k;
+    return map.point_at(cur.lanes[k], s - cur.offsets[k]);
+  };
+  const Eigen::Vector2d on_path = path_point(sf);
+  const double h_path = path_heading(sf);
+  const Eigen::Vector2d err = front - on_path;
+  const double cross_track = std::cos(h_path) * err.y() - std::sin(h_path) * err.x();  // left of the path > 0
+  const double preview = std::max(2.0, 0.3 * v);
+  const double curvature = wrap_angle(path_heading(sf + preview) - path_heading(std::max(0.0, sf - preview))) / (2.0 * preview);
+  const double wheelbase = prm.front_axle + prm.rear_axle;
+  const double delta = std::atan(wheelbase * curvature) + wrap_angle(h_path - pose.heading) -
+                       std::atan2(options_.stanley_gain * cross_track, options_.stanley_softening + v);
+  const double steer = delta / (prm.max_steering_deg * M_PI / 180.0);
+  return Action{std::clamp(acc_cmd, -1.0, 1.0), std::clamp(steer, -1.0, 1.0)};
+}
+
+}  // namespace lidarad::cosim
