@@ -1,0 +1,172 @@
+#include "apps/eval.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "apps/agent_policy.h"
+#include "apps/run_dir.h"
+#include "apps/scenario_loader.h"
+#include "cosim/error.h"
+
+namespace lidarad::apps {
+
+std::vector<uint64_t> evaluation_seeds(const cosim::ScenarioSpec& spec, int episodes, std::optional<uint64_t> seed) {
+  if (episodes < 0) throw InputError("--episodes must be >= 1");
+  std::vector<uint64_t> seeds;
+  if (seed) {
+    const int n = episodes > 0 ? episodes : static_cast<int>(spec.eval_seeds.size());
+    for (int i = 0; i < n; ++i) seeds.push_back(*seed + static_cast<uint64_t>(i));
+    return seeds;
+  }
+  const size_t n = episodes > 0 ? static_cast<size_t>(episodes) : spec.eval_seeds.size();
+  if (n > spec.eval_seeds.size())
+    throw InputError(spec.file + ": " + std::to_string(n) + " episodes asked for but the scenario lists " +
+                     std::to_string(spec.eval_seeds.size()) + " evaluation seeds; give --seed S to use S, S+1, ...");
+  seeds.assign(spec.eval_seeds.begin(), spec.eval_seeds.begin() + static_cast<long>(n));
+  return seeds;
+}
+
+EvalResult evaluate(cosim::DrivingEnv& env, Policy& policy, const std::vector<uint64_t>& seeds,
+                    const std::function<void(const cosim::EpisodeMetrics&, int)>& on_episode) {
+  EvalResult result;
+  long long steps = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    auto obs = env.reset(seeds[i]);
+    policy.begin_episode(env);
+    cosim::EpisodeMetricsAccumulator acc;
+    acc.reset(seeds[i]);
+    while (true) {
+      const Action a = policy.act(env, obs);
+      auto r = env.step(a);
+      acc.add_step(env.state().last_action, r.reward, env.state().ego_speed);
+      ++steps;
+      obs = std::move(r.obs);
+      if (r.terminated || r.truncated) {
+        result.episodes.push_back(acc.finish(r.info.reason, r.info.route_completion));
+        break;
+      }
+    }
+    if (on_episode) on_episode(result.episodes.back(), static_cast<int>(i));
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.env_steps_per_second = secs > 0 ? steps / secs : 0.0;
+  result.summary = cosim::summarise(result.episodes);
+  return result;
+}
+
+std::string episodes_csv(const std::vector<cosim::EpisodeMetrics>& episodes) {
+  std::ostringstream os;
+  os << "seed,reward,success,route_completion,average_speed_kmh,steering_delta,acc_delta,length,termination\n";
+  char buf[512];
+  for (const auto& e : episodes) {
+    std::snprintf(buf, sizeof(buf), "%llu,%.6f,%d,%.6f,%.6f,%.6f,%.6f,%d,%s\n", e.seed, e.reward, e.success ? 1 : 0,
+                  e.route_completion, e.average_speed_kmh, e.steering_delta, e.acc_delta, e.length,
+                  cosim::to_string(e.reason).c_str());
+    os << buf;
+  }
+  return os.str();
+}
+
+namespace {
+nlohmann::json metric_json(const cosim::MetricSummary& m) { return {{"mean", m.mean}, {"std", m.std}}; }
+}  // namespace
+
+std::string summary_table(const cosim::EvaluationSummary& s) {
+  std::ostringstream os;
+  char buf[256];
+  auto row = [&](const char* name, const cosim::MetricSummary& m, double scale, const char* unit) {
+    std::snprintf(buf, sizeof(buf), "  %-26s %10.3f ± %-9.3f %s\n", name, m.mean * scale, m.std * scale, unit);
+    os << buf;
+  };
+  os << "  metric                           mean ± std       (" << s.episodes << " episodes)\n";
+  row("RW  reward", s.reward, 1.0, "");
+  row("SR  success rate", s.success, 100.0, "%");
+  row("RC  route completion", s.route_completion, 100.0, "%");
+  row("AS  average speed", s.average_speed_kmh, 1.0, "km/h");
+  row("SD  steering smoothness", s.steering_delta, 1.0, "|Δsteer|/step");
+  row("LCD longitudinal smoothness", s.acc_delta, 1.0, "|Δacc|/step");
+  row("    episode length", s.length, 1.0, "steps");
+  return os.str();
+}
+
+EvalResult run_eval(const EvalOptions& o) {
+  // validate everything before anything is written
+  if (o.scenario.empty()) throw InputError("--scenario is required");
+  const auto spec = load_spec(o.scenario, o.density);
+  const auto seeds = evaluation_seeds(spec, o.episodes, o.seed);
+  std::unique_ptr<Policy> policy;
+  if (!o.checkpoint.empty()) {
+    policy = make_agent_policy(o.checkpoint, o.policy);
+  } else if (o.policy == "idm-mobil") {
+    policy = std::make_unique<IdmMobilPolicy>();
+  } else if (o.policy == "random") {
+    policy = std::make_unique<RandomPolicy>(o.seed.value_or(0));
+  } else {
+    throw InputError("unknown policy '" + o.policy + "': expected idm-mobil or random (or --checkpoint DIR for a trained agent)");
+  }
+  auto provider = make_provider(spec);
+  cosim::DrivingEnv env(provider, o.env);
+  if (!o.out.empty() && std::filesystem::exists(std::filesystem::path(o.out) / "summary.json"))
+    throw InputError(o.out + " already holds an evaluation (summary.json); choose another --out or remove it");
+
+  YAML::Node config;
+  config["command"] = "eval";
+  config["policy"] = policy->name();
+  config["scenario"] = spec.file;
+  config["density"] = spec.density;
+  config["backend"] = cosim::to_string(o.env.backend);
+  config["checkpoint"] = o.checkpoint;
+  for (auto s : seeds) config["seeds"].push_back(s);
+  if (!o.out.empty()) {
+    std::ostringstream ys;
+    ys << config;
+    write_text_atomically((std::filesystem::path(o.out) / "config.yaml").string(), ys.str() + "\n");
+  }
+
+  std::vector<cosim::EpisodeMetrics> done;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto result = evaluate(env, *policy, seeds, [&](const cosim::EpisodeMetrics& m, int i) {
+    done.push_back(m);
+    if (!o.out.empty()) write_text_atomically((std::filesystem::path(o.out) / "episodes.csv").string(), episodes_csv(done));
+    if (o.progress) {
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double eta = secs / (i + 1) * (static_cast<double>(seeds.size()) - i - 1);
+      std::printf("[%3d/%zu] seed %-6llu %-13s RW %8.2f  RC %5.1f%%  AS %5.1f km/h  len %4d  (ETA %.0f s)\n", i + 1,
+                  seeds.size(), m.seed, cosim::to_string(m.reason).c_str(), m.reward, 100.0 * m.route_completion,
+                  m.average_speed_kmh, m.length, eta);
+      std::fflush(stdout);
+    }
+  });
+  if (o.progress) {
+    std::printf("\n%s: %s on %s (density %.2f, %s)\n%s", "summary", policy->name().c_str(), spec.name.c_str(), spec.density,
+                cosim::to_string(o.env.backend).c_str(), summary_table(result.summary).c_str());
+    std::printf("  env steps/s (incl. policy and resets): %.0f\n", result.env_steps_per_second);
+  }
+  if (!o.out.empty()) {
+    const auto& s = result.summary;
+    nlohmann::json j = {{"policy", policy->name()},
+                        {"scenario", spec.name},
+                        {"scenario_file", spec.file},
+                        {"density", spec.density},
+                        {"backend", cosim::to_string(o.env.backend)},
+                        {"episodes", s.episodes},
+                        {"env_steps_per_second", result.env_steps_per_second},
+                        {"reward", metric_json(s.reward)},
+                        {"success_rate", metric_json(s.success)},
+                        {"route_completion", metric_json(s.route_completion)},
+                        {"average_speed_kmh", metric_json(s.average_speed_kmh)},
+                        {"steering_delta", metric_json(s.steering_delta)},
+                        {"acc_delta", metric_json(s.acc_delta)},
+                        {"length", metric_json(s.length)}};
+    write_text_atomically((std::filesystem::path(o.out) / "summary.json").string(), j.dump(2) + "\n");
+  }
+  return result;
+}
+
+}  // namespace lidarad::apps

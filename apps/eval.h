@@ -1,0 +1,53 @@
+// `lidarad eval`: runs a policy for N episodes and writes runs/<name>/{config.yaml,
+// episodes.csv, summary.json}.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apps/policy.h"
+#include "cosim/driving_env.h"
+#include "cosim/episode_metrics.h"
+
+namespace lidarad::apps {
+
+/// Everything `lidarad eval` takes.
+struct EvalOptions {
+  std::string policy = "idm-mobil";        ///< idm-mobil | random | a checkpoint's agent
+  std::string scenario;                    ///< scenario YAML file
+  int episodes = 0;                        ///< 0 = one per evaluation seed of the scenario
+  std::optional<uint64_t> seed;            ///< first episode seed (then +1 each); none = the scenario's eval seeds
+  std::optional<double> density;           ///< overrides the scenario's traffic density
+  cosim::EnvOptions env;                   ///< backend, GUI, LiDAR options
+  std::string out;                         ///< run directory ("" = write nothing)
+  std::string checkpoint;                  ///< trained agent checkpoint directory (learned policies)
+  bool progress = true;                    ///< print a line per episode and the summary table
+};
+
+/// The result of an evaluation.
+struct EvalResult {
+  std::vector<cosim::EpisodeMetrics> episodes;
+  cosim::EvaluationSummary summary;
+  double env_steps_per_second = 0.0;  ///< env steps (policy included) per wall-clock second
+};
+
+/// The seeds an evaluation runs, in order. Throws InputError when more episodes are asked for than
+/// the scenario has evaluation seeds and no --seed is given.
+std::vector<uint64_t> evaluation_seeds(const cosim::ScenarioSpec& spec, int episodes, std::optional<uint64_t> seed);
+
+/// Runs `policy` on `env` for the given seeds; calls `on_episode` after each episode.
+EvalResult evaluate(cosim::DrivingEnv& env, Policy& policy, const std::vector<uint64_t>& seeds,
+                    const std::function<void(const cosim::EpisodeMetrics&, int index)>& on_episode = {});
+
+/// `lidarad eval`: validates every input first (nothing is written on bad input), runs, writes.
+EvalResult run_eval(const EvalOptions& options);
+
+/// episodes.csv content (header + one row per episode).
+std::string episodes_csv(const std::vector<cosim::EpisodeMetrics>& episodes);
+/// The summary table printed at the end ("metric  mean ± std").
+std::string summary_table(const cosim::EvaluationSummary& summary);
+
+}  // namespace lidarad::apps

@@ -1,0 +1,18 @@
+// Turns a scenario file into the provider the env needs (fixed nets now; procedural maps and
+// imported logs through networks/).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "cosim/scenario.h"
+
+namespace lidarad::apps {
+
+/// Loads `path`, applies a --density override (validated: 0 to 1) and returns the spec.
+cosim::ScenarioSpec load_spec(const std::string& path, std::optional<double> density);
+
+/// A provider of compiled scenarios for `spec` (one net, or one generated net per seed).
+cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec);
+
+}  // namespace lidarad::apps
