@@ -90,6 +90,10 @@ namespace lidarad::cosim {
 LIDARAD_BACKEND_CLASS::LIDARAD_BACKEND_CLASS() {
   static int counter = 0;
   label_ = std::string("lidarad") + std::to_string(counter++);
+#if LIDARAD_IS_TRACI
+  // a server that dies must surface as an exception on the socket, not kill us with SIGPIPE
+  std::signal(SIGPIPE, SIG_IGN);
+#endif
 }
 
 LIDARAD_BACKEND_CLASS::~LIDARAD_BACKEND_CLASS() {

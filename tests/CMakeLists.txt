@@ -9,8 +9,11 @@ function(lidarad_test_suite name glob)
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${LIDARAD_WARNINGS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE LIDARAD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+  # every test runs in its own process (one libsumo per process), with SUMO's data found
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120
+    PROPERTIES TIMEOUT 900 ENVIRONMENT "SUMO_HOME=/usr/share/sumo")
 endfunction()
 
 lidarad_test_suite(cosim_tests ${CMAKE_CURRENT_SOURCE_DIR}/cosim/*_test.cpp lidarad_cosim)

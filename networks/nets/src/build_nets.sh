@@ -3,7 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 python3 make_roundabout.py
-for n in straight roundabout t_intersection; do
+for n in straight single_lane roundabout t_intersection; do
   netconvert --node-files "$n.nod.xml" --edge-files "$n.edg.xml" --output-file "../$n.net.xml" \
     --no-turnarounds true --offset.disable-normalization true --junctions.corner-detail 8 \
     --default.lanewidth 3.5 --default.junctions.radius 10 --no-warnings true --output.street-names false

@@ -1,0 +1,189 @@
+// Tests cosim/traffic_backend.cpp, libsumo_backend.cpp and traci_backend.cpp against real SUMO.
+#include "cosim/traffic_backend.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "cosim/error.h"
+#include "cosim/road_map.h"
+#include "support/test_paths.h"
+
+namespace lidarad::cosim {
+namespace {
+
+SumoStartOptions straight_options(unsigned long long seed = 1) {
+  SumoStartOptions o;
+  o.net_file = testing::net_path("straight");
+  o.seed = seed;
+  return o;
+}
+
+// A follower approaching a stopped ego on a one-lane road brakes and stops behind it (SUMO sees
+// the ego placed by moveToXY).
+void follower_brakes_behind_stopped_ego(BackendKind kind) {
+  auto backend = make_traffic_backend(kind);
+  auto options = straight_options();
+  options.net_file = testing::net_path("single_lane");
+  backend->start(options);
+  VehicleTypeSpec car;
+  car.id = "car";
+  car.max_speed = 13.0;
+  backend->add_vehicle_type(car);
+  VehicleTypeSpec ego_type;
+  ego_type.id = "ego_type";
+  backend->add_vehicle_type(ego_type);
+  backend->add_route("r", {"ab"});
+  backend->add_route("ego_r", {"ab"});
+  auto map = RoadMap::load(testing::net_path("single_lane"));
+  const int lane = map->edge(map->find_edge("ab")).lanes[0];
+  const Eigen::Vector2d p = map->point_at(lane, 150.0);
+  const Pose2 ego{p.x(), p.y(), 0.0};
+  backend->add_ego("ego_r", "ego_type", 0, 150.0 + 4.515 / 2, 0.0);
+  backend->add_vehicle("r", "car", 0, 60.0, 13.0);
+  double min_speed = 1e9;
+  double last_speed = 0.0;
+  double last_front = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    backend->move_ego(ego, 0.0, 4.515);
+    backend->step();
+    const auto all = backend->all_vehicles();
+    ASSERT_LE(all.size(), 1u);
+    if (all.empty()) {
+      ASSERT_LT(k, 5) << "the follower was never inserted";
+      continue;
+    }
+    last_speed = all[0].speed;
+    last_front = all[0].box.center.x() + 0.5 * all[0].box.length;
+    min_speed = std::min(min_speed, last_speed);
+  }
+  EXPECT_TRUE(backend->ego_in_network());
+  EXPECT_LT(last_speed, 0.1) << "the follower did not stop behind the ego";
+  EXPECT_LT(last_front, ego.x - 4.515 / 2) << "the follower drove into / past the ego";
+  EXPECT_GT(last_front, ego.x - 4.515 / 2 - 10.0) << "the follower stopped far behind";
+  // the ego is reported to nobody but the others are reported to it
+  EXPECT_EQ(backend->nearby_vehicles().size(), 1u);
+  backend->close();
+}
+
+TEST(TrafficBackend, LibsumoFollowerBrakesBehindStoppedEgo) { follower_brakes_behind_stopped_ego(BackendKind::kLibsumo); }
+TEST(TrafficBackend, TraciFollowerBrakesBehindStoppedEgo) { follower_brakes_behind_stopped_ego(BackendKind::kTraci); }
+
+TEST(TrafficBackend, ReportsCentresAndHeadingsInOurFrame) {
+  auto backend = make_traffic_backend(BackendKind::kLibsumo);
+  backend->start(straight_options());
+  VehicleTypeSpec car;
+  car.id = "car";
+  car.length = 5.0;
+  backend->add_vehicle_type(car);
+  backend->add_route("w", {"west"});
+  backend->add_vehicle("w", "car", 0, 100.0, 0.0);
+  backend->step();
+  const auto all = backend->all_vehicles();
+  ASSERT_EQ(all.size(), 1u);
+  // westbound: heading pi, front at 400 - 100 = 300 m, so the centre is 2.5 m further east
+  EXPECT_NEAR(std::abs(all[0].box.heading), M_PI, 1e-6);
+  EXPECT_NEAR(all[0].box.center.x(), 302.5, 0.3);
+  EXPECT_NEAR(all[0].box.center.y(), 8.75, 1e-6);
+  EXPECT_NEAR(all[0].box.length, 5.0, 1e-9);
+}
+
+TEST(TrafficBackend, OnlyOneLibsumoPerProcess) {
+  auto a = make_traffic_backend(BackendKind::kLibsumo);
+  a->start(straight_options());
+  auto b = make_traffic_backend(BackendKind::kLibsumo);
+  EXPECT_THROW(b->start(straight_options()), InputError);
+  a->close();
+  // after closing, a new one may start (and reload in place on a second start)
+  b->start(straight_options(2));
+  b->start(straight_options(3));
+  b->step();
+  b->close();
+}
+
+TEST(TrafficBackend, MissingSumoBinaryIsAClearError) {
+  auto backend = make_traffic_backend(BackendKind::kTraci);
+  auto o = straight_options();
+  o.sumo_binary = "/nonexistent/sumo";
+  try {
+    backend->start(o);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'/nonexistent/sumo' not found"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TrafficBackend, PortInUseIsAClearError) {
+  // occupy a port ourselves
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = 0;
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
+  ::listen(fd, 1);
+  socklen_t len = sizeof(addr);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  const int port = ntohs(addr.sin_port);
+  auto backend = make_traffic_backend(BackendKind::kTraci);
+  auto o = straight_options();
+  o.server_port = port;
+  try {
+    backend->start(o);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("port " + std::to_string(port) + " is in use"), std::string::npos) << e.what();
+  }
+  ::close(fd);
+}
+
+TEST(TrafficBackend, ServerDyingMidEpisodeIsAnErrorNotAHang) {
+  auto backend = make_traffic_backend(BackendKind::kTraci);
+  backend->start(straight_options());
+  backend->step();
+  ASSERT_GT(backend->server_pid(), 0);
+  ::kill(backend->server_pid(), SIGKILL);
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    for (int k = 0; k < 10; ++k) backend->step();
+    FAIL() << "expected a BackendError";
+  } catch (const BackendError& e) {
+    EXPECT_NE(std::string(e.what()).find("SUMO server"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);
+}
+
+TEST(TrafficBackend, MissingNetFile) {
+  auto backend = make_traffic_backend(BackendKind::kLibsumo);
+  auto o = straight_options();
+  o.net_file = "/nonexistent.net.xml";
+  EXPECT_THROW(backend->start(o), InputError);
+}
+
+TEST(TrafficBackend, SumoArgumentsHaveTheTaskSettings) {
+  const auto args = sumo_arguments(straight_options(42));
+  auto value = [&](const std::string& key) {
+    for (size_t i = 0; i + 1 < args.size(); ++i)
+      if (args[i] == key) return args[i + 1];
+    return std::string("<missing>");
+  };
+  EXPECT_EQ(value("--step-length"), "0.10000000000000001");
+  EXPECT_EQ(value("--seed"), "42");
+  EXPECT_EQ(value("--collision.action"), "warn");
+  EXPECT_EQ(value("--collision.check-junctions"), "true");
+  EXPECT_EQ(value("--collision.mingap-factor"), "0");
+  EXPECT_EQ(value("--time-to-teleport"), "-1");
+  EXPECT_EQ(value("--no-step-log"), "true");
+  EXPECT_EQ(parse_backend_kind("traci"), BackendKind::kTraci);
+  EXPECT_THROW(parse_backend_kind("carla"), InputError);
+}
+
+}  // namespace
+}  // namespace lidarad::cosim
