@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <ode/ode.h>
 #include <spdlog/spdlog.h>
 
 #include "cosim/error.h"
@@ -95,6 +96,8 @@ std::vector<float> DrivingEnv::reset(uint64_t seed) {
   EgoVehicleParams params;
   if (options_.sample_ego_parameters) params = EgoVehicleParams::sample(rng_);
   ego_ = std::make_unique<EgoVehicle>(params);
+  // ODE's QuickStep shuffles constraints with a process-global RNG: seed it per episode
+  dRandSetSeed(static_cast<unsigned long>(seed));
   const Eigen::Vector2d p = sc.map->point_at(spawn_lane, sc.spec.spawn_position);
   const Pose2 pose{p.x(), p.y(), sc.map->heading_at(spawn_lane, sc.spec.spawn_position)};
   ego_->reset(pose, sc.spec.initial_speed);
@@ -124,7 +127,9 @@ std::vector<float> DrivingEnv::reset(uint64_t seed) {
 void DrivingEnv::teleport_ego(const Pose2& pose, double speed) {
   ego_->reset(pose, speed);
   last_heading_ = pose.heading;
-  route_.update(Eigen::Vector2d(pose.x, pose.y));
+  state_.ego_pose = ego_->pose();
+  state_.ego_box = ego_->footprint();
+  route_.reset(Eigen::Vector2d(pose.x, pose.y));
   backend_->move_ego(pose, speed, ego_->params().chassis_length);
 }
 
