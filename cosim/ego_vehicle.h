@@ -53,7 +53,10 @@ struct EgoVehicleParams {
   // ---- integration ----
   double substep_dt = 0.02;          ///< s, one substep() (MetaDrive physics_world_step_size)
   int ode_steps_per_substep = 1;     ///< ODE steps per substep (>= 1), for extra stability
-  int quickstep_iterations = 20;     ///< ODE QuickStep iterations; 0 = exact dWorldStep (slower)
+  int quickstep_iterations = 0;      ///< 0: ODE's exact LCP solver dWorldStep (deterministic).
+                                     ///< > 0: dWorldQuickStep with this many iterations: faster,
+                                     ///< but it reorders constraints with ODE's global random
+                                     ///< generator, so runs are not reproducible
   double gravity = 9.81;             ///< m/s^2
 
   /// MetaDrive's per-vehicle sampling: max_engine_force ~ U[750, 850] N and
