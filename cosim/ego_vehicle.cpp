@@ -177,7 +177,8 @@ EgoVehicle::EgoVehicle(const EgoVehicleParams& params) : params_(params) {
     w.front = i < 2;
     w.lever_x = w.front ? p.front_axle : -p.rear_axle;
     w.lever_y = (i % 2 == 0) ? p.half_track : -p.half_track;
-    w.sag = (w.front ? load_front : load_rear) / o.spring_k;
+    // a spring compressed beyond its travel rests on the bump stop
+    w.sag = std::min((w.front ? load_front : load_rear) / o.spring_k, p.suspension_travel);
 
     w.body = dBodyCreate(o.world);
     dMass wm;
@@ -422,6 +423,8 @@ double EgoVehicle::forward_speed() const {
 }
 
 double EgoVehicle::yaw_rate() const { return dBodyGetAngularVel(ode_->chassis)[2]; }
+
+double EgoVehicle::ride_height() const { return dBodyGetPosition(ode_->chassis)[2]; }
 
 double EgoVehicle::steering_angle() const {
   return -0.5 * (dJointGetHinge2Angle1(ode_->wheels[0].joint) +

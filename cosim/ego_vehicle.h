@@ -17,7 +17,8 @@ namespace lidarad::cosim {
 struct EgoVehicleParams {
   // ---- mass and geometry (MetaDrive) ----
   double mass = 1100.0;           ///< kg, total (chassis + 4 wheels)
-  double wheel_mass = 15.0;       ///< kg, each wheel (ODE model; chassis = mass - 4 * wheel_mass)
+  double wheel_mass = 15.0;       ///< kg, each wheel (ODE model): the chassis body gets
+                                  ///< mass - 4 * wheel_mass = 1040 kg (Bullet's wheels are massless)
   double chassis_length = 4.515;  ///< m, box along the heading (also the footprint)
   double chassis_width = 1.852;   ///< m, box across the heading (also the footprint)
   double chassis_height = 1.19;   ///< m, box height (chassis inertia only; the box never collides)
@@ -109,6 +110,8 @@ class EgoVehicle {
   double forward_speed() const;
   /// rad/s, signed yaw rate (counter-clockwise positive).
   double yaw_rate() const;
+  /// m, height of the chassis centre of mass above the ground plane (about 0.50 m at rest).
+  double ride_height() const;
   /// rad, mean current front-wheel angle relative to the chassis (left positive).
   double steering_angle() const;
   /// The chassis footprint (chassis_length x chassis_width) at the current pose.

@@ -125,6 +125,53 @@ TEST(EgoVehicleTest, RestStaysAtRest) {
   EXPECT_LT(std::abs(car.yaw_rate()), 1e-4);
 }
 
+TEST(EgoVehicleTest, ResetPlacesTheCarAtItsStaticSag) {
+  const EgoVehicleParams p;
+  EgoVehicle car(p);
+  car.reset(Pose2{}, 0.0);
+  const double z0 = car.ride_height();
+  // the chassis sits below its unloaded height by about the mean spring sag (~5.8 cm)
+  EXPECT_NEAR(z0, p.wheel_radius + p.cg_above_axle - 0.058, 0.01);
+  for (int k = 0; k < 100; ++k) car.substep();
+  EXPECT_NEAR(car.ride_height(), z0, 2e-4);  // no settling motion
+}
+
+TEST(EgoVehicleTest, SuspensionTravelIsAHardBumpStop) {
+  // Travel shorter than the static sag (6.7 / 4.9 cm): the car rests on its bump stops, higher
+  // than on its springs, and hard braking cannot push the nose further down.
+  EgoVehicleParams p;
+  EgoVehicle free_car(p);
+  p.suspension_travel = 0.02;
+  EgoVehicle stopped(p);
+  for (int k = 0; k < 100; ++k) {
+    free_car.substep();
+    stopped.substep();
+  }
+  EXPECT_GT(stopped.ride_height() - free_car.ride_height(), 0.025);
+  const double resting = stopped.ride_height();
+  stopped.reset(Pose2{}, 15.0);
+  double lowest = 1e9;
+  for (int s = 0; s < 10; ++s) {
+    env_step(stopped, Action{-1.0, 0.0});
+    lowest = std::min(lowest, stopped.ride_height());
+  }
+  EXPECT_GT(lowest, resting - 0.01);
+}
+
+TEST(EgoVehicleTest, LongitudinalFrictionFactorShortensBraking) {
+  // factor 2 mimics Bullet's fwdFactor 0.5: the locked tyres then slide at 2 * mu
+  EgoVehicleParams p;
+  p.longitudinal_friction_factor = 2.0;
+  EgoVehicle car(p);
+  car.reset(Pose2{}, 20.0);
+  for (int s = 0; s < 60 && car.forward_speed() > 0.01; ++s) env_step(car, Action{-1.0, 0.0});
+  // v^2 / (2 * 1.8 g) = 11.3 m if every wheel locked; the unloaded rear wheels and the brake
+  // torque limit on the loaded front ones (2034 N*m) make it ~14 m. Band [9, 16] m, against
+  // 22.5 m with the default factor 1.
+  EXPECT_GT(car.pose().x, 9.0);
+  EXPECT_LT(car.pose().x, 16.0);
+}
+
 TEST(EgoVehicleTest, ResetRollsAtTheGivenSpeed) {
   EgoVehicle car(EgoVehicleParams{});
   car.reset(Pose2{0.0, 0.0, kPi / 2}, 10.0);
