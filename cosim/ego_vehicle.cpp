@@ -385,6 +385,13 @@ void EgoVehicle::ode_step(double h) {
   project_wheel_orientations();
 }
 
+// A wheel turns up to ~1.5 rad per 0.02 s step at 80 km/h. ODE integrates orientation to first
+// order, so one large spin step mixed with the small chassis/steering rotation tilts the wheel's
+// axle off its joint (a coning error), which the joint then corrects with spurious forces; at
+// ~80 km/h that grew into a yaw/steering oscillation. (ODE's finite-rotation mode made it worse.)
+// The wheels are axisymmetric bodies with sphere geoms, so their spin angle is physically
+// invisible: after each step every wheel's orientation is set back to exactly the chassis
+// orientation turned by its steering angle (0 for the rear), keeping all velocities.
 void EgoVehicle::project_wheel_orientations() {
   Ode& o = *ode_;
   const dReal* rc = dBodyGetRotation(o.chassis);

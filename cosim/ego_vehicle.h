@@ -72,6 +72,9 @@ struct EgoVehicleParams {
 /// process (use each from one thread at a time). Only the wheels touch the ground plane z = 0;
 /// the chassis collides with nothing (other vehicles are the caller's business).
 ///
+/// Bodies: a box-inertia chassis and four wheel bodies (sphere geoms) on hinge2 joints whose
+/// axis-1 suspension is a spring-damper made of ODE ERP/CFM (Bullet's numbers converted, see
+/// docs/ego-and-lidar.md). Solver: dWorldStep (deterministic) once per substep by default.
 /// Control follows MetaDrive's BaseVehicle._apply_throttle_brake on top of Bullet's
 /// btRaycastVehicle: see apply(). State getters read the chassis body (vehicle centre = chassis
 /// centre of mass in x/y).
