@@ -105,7 +105,7 @@ void Lidar::scan(const Pose2& sensor, const std::vector<OrientedBox>& obstacles,
     int count = n;
     if (dist2 > half_diag * half_diag) {
       const double alpha = std::asin(half_diag / std::sqrt(dist2));
-      const double rel = std::atan2(dy, dx) - sensor.heading;  // box direction, sensor frame
+      const double rel = wrap_angle(std::atan2(dy, dx) - sensor.heading);  // sensor frame
       const double lo = (rel - alpha) / beam_step_;
       const double hi = (rel + alpha) / beam_step_;
       const double lo_c = std::ceil(lo);

@@ -61,6 +61,19 @@ TEST(LidarTest, BeamsFollowTheSensorPoseAndHeading) {
   EXPECT_NEAR(diag[30], (10.0 * std::sqrt(2.0) - 1.0) / 50.0, 1e-6);
 }
 
+TEST(LidarTest, UnwrappedHeadingsGiveTheSameScan) {
+  const Lidar lidar(LidarOptions{});
+  const std::vector<OrientedBox> boxes = {box(10.0, 3.0, 0.4, 4.5, 1.8),
+                                          box(-7.0, -12.0, 2.0, 4.5, 1.8)};
+  const auto a = scan(lidar, Pose2{1.0, 2.0, 0.7}, boxes);
+  const auto b = scan(lidar, Pose2{1.0, 2.0, 0.7 + 2.0 * kPi * 1000.0}, boxes);
+  const auto c = scan(lidar, Pose2{1.0, 2.0, 0.7 - 2.0 * kPi * 3.0}, boxes);
+  for (int i = 0; i < 240; ++i) {
+    EXPECT_NEAR(a[i], b[i], 1e-5) << i;
+    EXPECT_NEAR(a[i], c[i], 1e-5) << i;
+  }
+}
+
 TEST(LidarTest, RotatedBoxIsHitAtItsCorner) {
   const Lidar lidar(LidarOptions{});
   const auto out = scan(lidar, Pose2{}, {box(10.0, 0.0, kPi / 4, 2.0, 2.0)});
