@@ -71,10 +71,14 @@ TEST(DrivingEnv, LidarSeesTheTrafficAroundTheEgo) {
   double nearest = 1e9;
   const Eigen::Vector2d c(env->state().ego_pose.x, env->state().ego_pose.y);
   for (const auto& v : env->state().vehicles) nearest = std::min(nearest, (v.box.center - c).norm());
-  if (nearest < 40.0) EXPECT_GT(hits, 0);
+  if (nearest < 40.0) {
+    EXPECT_GT(hits, 0);
+  }
   float min_reading = 1.0f;
   for (int i = 19; i < 259; ++i) min_reading = std::min(min_reading, r.obs[static_cast<size_t>(i)]);
-  if (hits > 0) EXPECT_LE(min_reading * 50.0, nearest + 1e-3);
+  if (hits > 0) {
+    EXPECT_LE(min_reading * 50.0, nearest + 1e-3);
+  }
 }
 
 TEST(DrivingEnv, DenseRewardIsProgressPlusSpeed) {
@@ -165,7 +169,9 @@ TEST(DrivingEnv, TruncatedAtTheHorizon) {
   StepResult r;
   for (int k = 0; k < 5; ++k) {
     r = env->step(Action{0.2, 0.0});
-    if (k < 4) EXPECT_FALSE(r.truncated);
+    if (k < 4) {
+      EXPECT_FALSE(r.truncated);
+    }
   }
   EXPECT_TRUE(r.truncated);
   EXPECT_FALSE(r.terminated);
