@@ -85,7 +85,7 @@ double segment_distance(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
 struct Capsule {
   std::vector<Vec2> points;
   double half_width = 0.0;
-  std::string road;
+  Vec2 lo, hi;  // bounding box of points, metres
 };
 
 std::vector<Vec2> densify(const std::vector<Vec2>& pts, double step) {
@@ -161,7 +161,11 @@ class BlockBuilder {
     c.points = densify(r.shape, kFootprintStep);
     c.half_width = spread_center ? 0.5 * forward_lanes * width_
                                  : std::max(forward_lanes, backward_lanes) * width_;
-    c.road = r.id;
+    c.lo = c.hi = c.points.front();
+    for (const Vec2& q : c.points) {
+      c.lo = {std::min(c.lo.x, q.x), std::min(c.lo.y, q.y)};
+      c.hi = {std::max(c.hi.x, q.x), std::max(c.hi.y, q.y)};
+    }
     draft_.footprint.push_back(std::move(c));
     draft_.roads.push_back(std::move(r));
     return draft_.roads.back().id;
@@ -451,6 +455,10 @@ bool overlaps(const std::vector<Capsule>& placed, const Draft& d, Vec2 socket, d
   for (const Capsule& c : d.footprint) {
     for (const Capsule& o : placed) {
       const double clearance = c.half_width + o.half_width + margin;
+      if (c.lo.x - o.hi.x > clearance || o.lo.x - c.hi.x > clearance ||
+          c.lo.y - o.hi.y > clearance || o.lo.y - c.hi.y > clearance) {
+        continue;
+      }
       const double exempt = clearance + kFootprintStep;
       for (size_t i = 1; i < c.points.size(); ++i) {
         const bool c_near = point_segment_distance(socket, c.points[i - 1], c.points[i]) < exempt;
@@ -536,6 +544,8 @@ GeneratedMap generate(const std::string& letters, int num_random, std::uint64_t 
   std::vector<int> tries(num_blocks + 1, 0);
   int total_attempts = 0;
   int last_failed = -1;
+  int most_placed = 0;
+  char last_failed_type = '?';
   while (static_cast<int>(placed.size()) <= num_blocks) {
     const int i = static_cast<int>(placed.size());
     if (total_attempts >= options.max_total_attempts) {
@@ -545,7 +555,8 @@ GeneratedMap generate(const std::string& letters, int num_random, std::uint64_t 
           << "\" (seed " << seed << ") without overlaps";
       if (options.max_extent_m > 0.0) msg << " within max_extent " << options.max_extent_m << " m";
       msg << ": gave up after " << total_attempts << " placement tries (max_total_attempts); "
-          << "block " << last_failed << " failed last";
+          << "at most " << most_placed << " of " << num_blocks << " blocks were placed, block "
+          << last_failed << " ('" << last_failed_type << "') failed last";
       throw InputError(msg.str());
     }
     ++total_attempts;
@@ -562,10 +573,12 @@ GeneratedMap generate(const std::string& letters, int num_random, std::uint64_t 
                      overlaps(others, d, socket.pose.position, options.footprint_margin_m);
     if (!bad) {
       placed.push_back({type, parent_exit, std::move(d)});
+      most_placed = std::max(most_placed, i);
       if (i + 1 <= num_blocks) tries[i + 1] = 0;
       continue;
     }
     last_failed = i;
+    last_failed_type = type;
     if (++tries[i] >= options.max_retries && i > 1) {
       // backtrack: drop the previous block and draw it again
       placed.pop_back();

@@ -314,7 +314,7 @@ TEST(BlockGenerator, OverlapTestCanFail) {
 
 TEST(BlockGenerator, ImpossibleCompositionFailsWithAClearMessage) {
   BlockGeneratorOptions o;
-  o.max_extent_m = 150.0;  // too small for 16 roundabouts
+  o.max_extent_m = 250.0;  // room for a few roundabouts, not for 16: retries and backtracking fail
   try {
     generate_map("OOOOOOOOOOOOOOOO", 3, o);
     FAIL() << "expected InputError";
@@ -322,8 +322,11 @@ TEST(BlockGenerator, ImpossibleCompositionFailsWithAClearMessage) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("cannot place the block sequence \"OOOOOOOOOOOOOOOO\""), std::string::npos)
         << msg;
-    EXPECT_NE(msg.find("max_extent"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("max_extent 250"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("of 16 blocks were placed"), std::string::npos) << msg;
   }
+  // the same sequence fits without the extent limit
+  EXPECT_EQ(generate_map("OOOOOOOOOOOOOOOO", 3).blocks.size(), 17u);
   // a long sequence without an extent limit is still placed (retries and backtracking)
   const GeneratedMap long_map = generate_map("CCCCCCCCCCCC", 5);
   EXPECT_EQ(long_map.block_string, "ICCCCCCCCCCCC");
