@@ -22,6 +22,7 @@ constexpr double kExitPartLength = 35.0;     // X/T/O: exit road length outside 
 constexpr double kApproachSlack = 5.0;       // X/T/O: entry road length outside the junction
 constexpr double kRampLength = 40.0;         // r/R: ramp road length
 constexpr double kRampAngleDeg = 10.0;       // r/R: ramp angle to the main road
+constexpr double kRampSocketGap = 10.0;      // r/R: main road between a ramp's free end and the socket
 constexpr double kBottleneckLeadLength = 20.0;  // y/Y: road before and after the changed part
 constexpr double kLaneChangeRadius = 2.0;  // r/R/y/Y: corner radius of lane-count-change nodes
 constexpr double kMaxChord = 2.0;            // arc sampling: chord length, metres
@@ -86,6 +87,7 @@ struct Capsule {
   std::vector<Vec2> points;
   double half_width = 0.0;
   Vec2 lo, hi;  // bounding box of points, metres
+  std::string road;
 };
 
 std::vector<Vec2> densify(const std::vector<Vec2>& pts, double step) {
@@ -161,6 +163,7 @@ class BlockBuilder {
     c.points = densify(r.shape, kFootprintStep);
     c.half_width = spread_center ? 0.5 * forward_lanes * width_
                                  : std::max(forward_lanes, backward_lanes) * width_;
+    c.road = r.id;
     c.lo = c.hi = c.points.front();
     for (const Vec2& q : c.points) {
       c.lo = {std::min(c.lo.x, q.x), std::min(c.lo.y, q.y)};
@@ -318,10 +321,12 @@ void build_ramp(BlockBuilder& b, Rng& rng, bool on_ramp) {
   const double ramp_dy = kRampLength * std::sin(kRampAngleDeg * kDeg);
   const double lane_y = -(n + 0.5) * w;  // centre of the added lane
   // main road: on-ramp = pre (ramp beside it) | accel (n+1) | extension;
-  //            off-ramp = extension | decel (n+1) | post (ramp beside it)
-  const double l1 = on_ramp ? ramp_dx : p.extension_length_m;
+  //            off-ramp = extension | decel (n+1) | post (ramp beside it); the ramp's free end
+  //            stays kRampSocketGap from the block's socket, so that ramps of consecutive blocks
+  //            do not touch
+  const double l1 = on_ramp ? kRampSocketGap + ramp_dx : p.extension_length_m;
   const double l2 = l1 + p.accel_length_m;
-  const double l3 = l2 + (on_ramp ? p.extension_length_m : ramp_dx);
+  const double l3 = l2 + (on_ramp ? p.extension_length_m : ramp_dx + kRampSocketGap);
   const std::string n1 = b.node(on_ramp ? "merge" : "widen", b.local(l1, 0), false, kLaneChangeRadius);
   const std::string n2 = b.node(on_ramp ? "lane_drop" : "diverge", b.local(l2, 0), false,
                                 kLaneChangeRadius);
@@ -336,7 +341,7 @@ void build_ramp(BlockBuilder& b, Rng& rng, bool on_ramp) {
   // the added lane; explicit connections make the added lane the rightmost one (index 0)
   std::vector<LaneConnection>& con = b.draft().connections;
   if (on_ramp) {
-    const Vec2 start = b.local(0, lane_y - ramp_dy);
+    const Vec2 start = b.local(kRampSocketGap, lane_y - ramp_dy);
     const std::string q = b.node("ramp_start", start);
     const std::string ramp = b.road("ramp", q, n1, {start, b.local(l1, lane_y)}, 1, 0, 1, true);
     con.push_back({ramp, c, 0, 0});
@@ -449,9 +454,12 @@ void check_options(const BlockGeneratorOptions& o) {
   }
 }
 
-// Overlap test of a new block against the accepted ones. Segments near the socket the new block
-// attaches to are exempt (that is where the block legitimately touches its parent road).
-bool overlaps(const std::vector<Capsule>& placed, const Draft& d, Vec2 socket, double margin) {
+// Overlap test of a new block against the accepted ones. Pairs of a new segment and a segment of
+// the parent road (the road ending at the socket) that are both near the socket are exempt: that
+// is where the block legitimately continues its parent road.
+bool overlaps(const std::vector<Capsule>& placed, const Draft& d, const BlockExit& socket,
+              double margin) {
+  const Vec2 at = socket.pose.position;
   for (const Capsule& c : d.footprint) {
     for (const Capsule& o : placed) {
       const double clearance = c.half_width + o.half_width + margin;
@@ -460,10 +468,12 @@ bool overlaps(const std::vector<Capsule>& placed, const Draft& d, Vec2 socket, d
         continue;
       }
       const double exempt = clearance + kFootprintStep;
+      const bool parent = o.road == socket.edge;
       for (size_t i = 1; i < c.points.size(); ++i) {
-        const bool c_near = point_segment_distance(socket, c.points[i - 1], c.points[i]) < exempt;
+        const bool c_near =
+            parent && point_segment_distance(at, c.points[i - 1], c.points[i]) < exempt;
         for (size_t j = 1; j < o.points.size(); ++j) {
-          if (c_near && point_segment_distance(socket, o.points[j - 1], o.points[j]) < exempt) {
+          if (c_near && point_segment_distance(at, o.points[j - 1], o.points[j]) < exempt) {
             continue;
           }
           if (segment_distance(c.points[i - 1], c.points[i], o.points[j - 1], o.points[j]) <
@@ -570,7 +580,7 @@ GeneratedMap generate(const std::string& letters, int num_random, std::uint64_t 
       others.insert(others.end(), p.draft.footprint.begin(), p.draft.footprint.end());
     }
     const bool bad = outside_extent(d, options.max_extent_m) ||
-                     overlaps(others, d, socket.pose.position, options.footprint_margin_m);
+                     overlaps(others, d, socket, options.footprint_margin_m);
     if (!bad) {
       placed.push_back({type, parent_exit, std::move(d)});
       most_placed = std::max(most_placed, i);

@@ -174,10 +174,14 @@ NetBuildResult build_net(const GeneratedMap& map, const std::string& cache_dir) 
   require_route_connects(tmp_net, map.route_edges);
 
   // plain XML first, the net last: the net's presence marks a complete entry
+  // (the plain XML is kept for inspection only, so failures to move it are ignored)
   const fs::path dir(cache_dir);
-  fs::rename(plain.nodes, dir / (result.hash + ".nod.xml"), ec);
-  fs::rename(plain.edges, dir / (result.hash + ".edg.xml"), ec);
-  if (!plain.connections.empty()) fs::rename(plain.connections, dir / (result.hash + ".con.xml"), ec);
+  std::error_code ignored;
+  fs::rename(plain.nodes, dir / (result.hash + ".nod.xml"), ignored);
+  fs::rename(plain.edges, dir / (result.hash + ".edg.xml"), ignored);
+  if (!plain.connections.empty()) {
+    fs::rename(plain.connections, dir / (result.hash + ".con.xml"), ignored);
+  }
   fs::rename(tmp_net, net, ec);
   if (ec) throw BackendError("net cache: cannot move the net to " + net.string() + ": " + ec.message());
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

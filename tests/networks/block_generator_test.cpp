@@ -327,6 +327,12 @@ TEST(BlockGenerator, ImpossibleCompositionFailsWithAClearMessage) {
   }
   // the same sequence fits without the extent limit
   EXPECT_EQ(generate_map("OOOOOOOOOOOOOOOO", 3).blocks.size(), 17u);
+  // wide roads and consecutive ramps are placeable
+  BlockGeneratorOptions wide;
+  wide.lane_width_m = 4.5;
+  for (std::uint64_t seed = 0; seed < 5; ++seed) {
+    EXPECT_EQ(generate_map("RrXTORr", seed, wide).block_string, "IRrXTORr");
+  }
   // a long sequence without an extent limit is still placed (retries and backtracking)
   const GeneratedMap long_map = generate_map("CCCCCCCCCCCC", 5);
   EXPECT_EQ(long_map.block_string, "ICCCCCCCCCCCC");
@@ -409,6 +415,31 @@ TEST(BlockGenerator, RoundaboutEntriesYieldAndRampsUseTheRightmostLane) {
   }
   EXPECT_EQ(from_ramp, (std::set<std::string>{"r2_ramp|r2_accel|0|0"}));
   EXPECT_EQ(into_off_ramp, (std::set<std::string>{"R3_decel|R3_ramp|0|0"}));
+}
+
+// The state letters of the connections from `from` to `to` ("M" major, "m" minor, ...).
+std::string states(const NetInfo& net, const std::string& from, const std::string& to) {
+  std::string out;
+  for (const std::string& c : net.connection_states) {
+    if (c.rfind(from + "|" + to + "|", 0) == 0) out += c.back();
+  }
+  return out;
+}
+
+TEST(BlockGenerator, IntersectionThroughRoadHasPriority) {
+  // X: entry + straight arm are the major road, the side arms yield
+  const NetInfo x = read_net(build_net(generate_map("X", 0), cache_dir()).net_path);
+  EXPECT_EQ(states(x, "X1_in", "X1_straight"), "MMM");
+  EXPECT_EQ(states(x, "-X1_straight", "-X1_in"), "MMM");
+  EXPECT_EQ(states(x, "-X1_right", "X1_left"), "mmm");
+  // T without a straight arm: left + right arms are the major road, the entry yields
+  std::uint64_t seed = 0;
+  while (generate_map("T", seed).blocks[1].params.t_missing_arm != 1) ++seed;
+  const NetInfo t = read_net(build_net(generate_map("T", seed), cache_dir()).net_path);
+  EXPECT_EQ(states(t, "-T1_right", "T1_left"), "MMM");
+  for (const char s : states(t, "T1_in", "T1_left") + states(t, "T1_in", "T1_right")) {
+    EXPECT_EQ(s, 'm');
+  }
 }
 
 TEST(BlockGenerator, TrafficLightsOptionMakesSignalisedIntersections) {
