@@ -1,6 +1,13 @@
 #include "apps/scenario_loader.h"
 
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <mutex>
+
 #include "cosim/error.h"
+#include "networks/block_generator.h"
+#include "networks/net_cache.h"
 
 namespace lidarad::apps {
 
@@ -14,8 +21,54 @@ cosim::ScenarioSpec load_spec(const std::string& path, std::optional<double> den
   return spec;
 }
 
+std::string net_cache_dir() {
+  if (const char* dir = std::getenv("LIDARAD_CACHE_DIR")) return std::string(dir) + "/nets";
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return std::string(xdg) + "/lidarad/nets";
+  if (const char* home = std::getenv("HOME")) return std::string(home) + "/.cache/lidarad/nets";
+  return (std::filesystem::temp_directory_path() / "lidarad-nets").string();
+}
+
+namespace {
+
+networks::BlockGeneratorOptions generator_options(const cosim::MapSpec& m) {
+  networks::BlockGeneratorOptions o;
+  if (m.lanes == 0) {
+    o.random_lanes = true;
+  } else {
+    o.lanes = m.lanes;
+  }
+  if (m.lane_width <= 0.0) {
+    o.random_lane_width = true;
+  } else {
+    o.lane_width_m = m.lane_width;
+  }
+  o.traffic_lights = m.traffic_lights;
+  return o;
+}
+
+}  // namespace
+
 cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec) {
-  return cosim::fixed_net_provider(spec);
+  if (!spec.map.procedural()) return cosim::fixed_net_provider(spec);
+  // procedural: one generated (and cached) net per seed, compiled once and kept
+  const auto options = generator_options(spec.map);
+  // fail early on a bad block string or option, before any episode runs
+  if (!spec.map.blocks.empty()) networks::generate_map(spec.map.blocks, 0, options);
+  const std::string cache = net_cache_dir();
+  auto compiled = std::make_shared<std::map<uint64_t, std::shared_ptr<const cosim::Scenario>>>();
+  return [spec, options, cache, compiled](uint64_t seed) {
+    auto it = compiled->find(seed);
+    if (it != compiled->end()) return it->second;
+    const auto map = spec.map.blocks.empty() ? networks::generate_map(spec.map.num_blocks, seed, options)
+                                             : networks::generate_map(spec.map.blocks, seed, options);
+    const auto net = networks::build_net(map, cache);
+    cosim::ScenarioSpec per_seed = spec;
+    if (per_seed.route_edges.empty() && per_seed.route_from.empty()) per_seed.route_edges = map.route_edges;
+    auto scenario = cosim::Scenario::compile(per_seed, net.net_path);
+    if (compiled->size() > 256) compiled->clear();  // bound the memory of long training runs
+    (*compiled)[seed] = scenario;
+    return scenario;
+  };
 }
 
 }  // namespace lidarad::apps

@@ -12,6 +12,10 @@ namespace lidarad::apps {
 /// Loads `path`, applies a --density override (validated: 0 to 1) and returns the spec.
 cosim::ScenarioSpec load_spec(const std::string& path, std::optional<double> density);
 
+/// Where generated nets are cached: $LIDARAD_CACHE_DIR/nets, else $XDG_CACHE_HOME/lidarad/nets,
+/// else ~/.cache/lidarad/nets.
+std::string net_cache_dir();
+
 /// A provider of compiled scenarios for `spec` (one net, or one generated net per seed).
 cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec);
 

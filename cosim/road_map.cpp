@@ -122,7 +122,6 @@ std::shared_ptr<const RoadMap> RoadMap::load(const std::string& net_file) {
   }
   // lane successors from connections
   std::vector<std::pair<int, int>> normal_via;  // (from normal edge, via internal lane) to chase chains
-  std::vector<std::pair<int, int>> normal_to_normal;
   for (const auto* c = net->FirstChildElement("connection"); c; c = c->NextSiblingElement("connection")) {
     const std::string from = required(c, "from", net_file);
     const std::string to = required(c, "to", net_file);
@@ -132,8 +131,10 @@ std::shared_ptr<const RoadMap> RoadMap::load(const std::string& net_file) {
     const int fl = map->find_lane(from_lane);
     const int tl = map->find_lane(to_lane);
     if (fl < 0 || tl < 0) continue;  // a connection of a non-road lane
-    const int target = via ? map->find_lane(via) : tl;
-    if (target < 0) continue;
+    // a zero-length internal lane was dropped at load: connect straight to the target lane
+    int target = via ? map->find_lane(via) : tl;
+    if (target < 0) target = tl;
+    const bool via_kept = via && target != tl;
     auto& succ = map->lanes_[fl].successors;
     if (std::find(succ.begin(), succ.end(), target) == succ.end()) succ.push_back(target);
     const int fe = map->lanes_[fl].edge;
@@ -141,8 +142,7 @@ std::shared_ptr<const RoadMap> RoadMap::load(const std::string& net_file) {
     if (!map->edges_[fe].internal && !map->edges_[te].internal) {
       auto& es = map->edges_[fe].successors;
       if (std::find(es.begin(), es.end(), te) == es.end()) es.push_back(te);
-      if (via) normal_via.emplace_back(fe, target);
-      normal_to_normal.emplace_back(fe, te);
+      if (via_kept) normal_via.emplace_back(fe, target);
     }
   }
   for (size_t i = 0; i < map->lanes_.size(); ++i)
