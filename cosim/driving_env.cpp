@@ -1,6 +1,7 @@
 #include "cosim/driving_env.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -197,6 +198,8 @@ StepResult DrivingEnv::step(const Action& action) {
   if (done_) throw std::logic_error("DrivingEnv::step called after the episode ended; call reset() first");
   const Action a{std::clamp(action.acc, -1.0, 1.0), std::clamp(action.steer, -1.0, 1.0)};
   StepResult out;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   // ego physics: the action is held for every substep
   ego_->apply(a);
   for (int k = 0; k < options_.physics_substeps; ++k) ego_->substep();
@@ -212,11 +215,13 @@ StepResult DrivingEnv::step(const Action& action) {
     out.info.step = steps_;
     return out;
   }
+  const auto t1 = Clock::now();
   // SUMO: the ego is placed first, so the traffic reacts to where it is now
   const Pose2 pose = ego_->pose();
   backend_->move_ego(pose, std::max(0.0, ego_->forward_speed()), ego_->params().chassis_length);
   backend_->step();
   respawn_traffic(backend_->arrived_last_step());
+  const auto t2 = Clock::now();
 
   // localisation and dense reward (both positions on the same reference lane)
   const Eigen::Vector2d prev(state_.ego_pose.x, state_.ego_pose.y);
@@ -233,6 +238,7 @@ StepResult DrivingEnv::step(const Action& action) {
   last_heading_ = pose.heading;
 
   observe(&out.obs);
+  const auto t3 = Clock::now();
   evaluate_termination(&out.info);
   out.info.route_completion = route_.route_completion();
   out.reward = out.info.dense_reward;
@@ -252,6 +258,12 @@ StepResult DrivingEnv::step(const Action& action) {
     out.info.reason = TerminationReason::kHorizon;
   }
   done_ = out.terminated || out.truncated;
+  const auto t4 = Clock::now();
+  profile_.physics += std::chrono::duration<double>(t1 - t0).count();
+  profile_.traffic += std::chrono::duration<double>(t2 - t1).count();
+  profile_.sensors += std::chrono::duration<double>(t3 - t2).count();
+  profile_.task += std::chrono::duration<double>(t4 - t3).count();
+  ++profile_.steps;
   return out;
 }
 

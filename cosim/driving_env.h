@@ -66,6 +66,15 @@ struct EnvState {
   Action last_action;          ///< executed (clipped) action of the last step
 };
 
+/// Wall-clock seconds spent in each part of step() since the env was made (for benchmarks).
+struct StepProfile {
+  double physics = 0.0;  ///< ODE ego substeps
+  double traffic = 0.0;  ///< moving the ego in SUMO, the SUMO step, respawns
+  double sensors = 0.0;  ///< localisation, observation (LiDAR included)
+  double task = 0.0;     ///< reward and termination
+  long long steps = 0;   ///< env steps profiled
+};
+
 /// The driving environment. Owns one SUMO simulation, the ODE ego and its sensors.
 class DrivingEnv {
  public:
@@ -94,6 +103,8 @@ class DrivingEnv {
   const EnvOptions& options() const { return options_; }
   /// Episodes cut short because the ego's physics state became non-finite (counted, logged).
   int physics_errors() const { return physics_errors_; }
+  /// Time spent per part of step(), summed over all steps so far.
+  const StepProfile& profile() const { return profile_; }
 
   /// Moves the ego to `pose` with `speed` (m/s) at rest on its wheels, for constructed test
   /// situations; the next step starts from there.
@@ -122,6 +133,7 @@ class DrivingEnv {
   double last_heading_ = 0.0;
   double yaw_change_ = 0.0;   // rad, |heading change| over the last step
   int physics_errors_ = 0;
+  StepProfile profile_;
   std::unordered_set<int> routes_in_sumo_;
   std::vector<std::vector<int>> routes_from_edge_;  // edge -> traffic route indices
   std::vector<int> entry_routes_;                    // traffic routes starting at network entries

@@ -10,6 +10,8 @@ namespace sumo = LIDARAD_SUMO_NS;
 
 constexpr const char* kEgoId = "ego";
 constexpr const char* kBackgroundPrefix = "bg";
+// m: how far moveToXY searches for a lane (SUMO default 100 m, which costs ~0.4 ms a call)
+constexpr double kMatchThreshold = 10.0;
 
 // SUMO angle (navigational degrees: 0 = north, clockwise) -> radians CCW from +x
 inline double heading_from_sumo(double angle_deg) { return wrap_angle((90.0 - angle_deg) * M_PI / 180.0); }
@@ -50,6 +52,7 @@ class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
   void add_ego(const std::string& route_id, const std::string& type_id, int lane, double pos, double speed) override;
   bool move_ego(const Pose2& centre, double speed, double length) override;
   bool ego_in_network() const override { return ego_present_; }
+  void remove_ego() override;
   const std::vector<TrafficVehicle>& nearby_vehicles() const override { return nearby_; }
   std::vector<TrafficVehicle> all_vehicles() const override;
   int arrived_last_step() const override { return arrived_last_step_; }
@@ -63,7 +66,6 @@ class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
   void select() const;
   void launch(const SumoStartOptions& options);
   void read_context();
-  void subscribe_ego();
 
   SumoStartOptions options_;
   bool running_ = false;
@@ -80,6 +82,8 @@ class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
   int port_ = -1;
   std::string server_log_;
   double time_cache_ = 0.0;
+  Eigen::Vector2d ego_centre_ = Eigen::Vector2d::Zero();
+  std::unordered_map<int, std::pair<double, double>> sizes_;  // handle -> (length, width), m
   int ego_reinsertions_ = 0;
 };
 
@@ -134,6 +138,7 @@ void LIDARAD_BACKEND_CLASS::start(const SumoStartOptions& options) {
   options_ = options;
   ego_added_ = ego_present_ = false;
   time_cache_ = 0.0;
+  sizes_.clear();
   nearby_.clear();
   arrived_last_step_ = 0;
   background_count_ = 0;
@@ -256,10 +261,7 @@ void LIDARAD_BACKEND_CLASS::step() {
     }
     if (ego_added_ && !ego_present_) {
       for (const auto& id : sumo::Simulation::getDepartedIDList())
-        if (id == kEgoId) {
-          ego_present_ = true;
-          subscribe_ego();
-        }
+        if (id == kEgoId) ego_present_ = true;
     }
     background_count_ = sumo::Vehicle::getIDCount() + static_cast<int>(sumo::Simulation::getPendingVehicles().size()) -
                         (ego_present_ ? 1 : 0);
@@ -339,12 +341,6 @@ void LIDARAD_BACKEND_CLASS::add_ego(const std::string& route_id, const std::stri
   ego_present_ = false;
 }
 
-void LIDARAD_BACKEND_CLASS::subscribe_ego() {
-  sumo::Vehicle::subscribeContext(kEgoId, libsumo::CMD_GET_VEHICLE_VARIABLE, options_.context_radius,
-                                  {libsumo::VAR_POSITION, libsumo::VAR_ANGLE, libsumo::VAR_SPEED,
-                                   libsumo::VAR_LENGTH, libsumo::VAR_WIDTH});
-}
-
 bool LIDARAD_BACKEND_CLASS::move_ego(const Pose2& centre, double speed, double length) {
   if (!ego_added_) throw BackendError("move_ego called before add_ego");
   const double fx = centre.x + 0.5 * length * std::cos(centre.heading);
@@ -373,7 +369,7 @@ bool LIDARAD_BACKEND_CLASS::move_ego(const Pose2& centre, double speed, double l
     }
   }
   try {
-    sumo::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 1);
+    sumo::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 1, kMatchThreshold);
     sumo::Vehicle::setSpeed(kEgoId, std::max(0.0, speed));
     return true;
   } catch (const libsumo::FatalTraCIError& e) {
@@ -382,7 +378,7 @@ bool LIDARAD_BACKEND_CLASS::move_ego(const Pose2& centre, double speed, double l
     // not mappable onto its route (e.g. far off it): place it exactly instead
   }
   try {
-    sumo::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 2);
+    sumo::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 2, kMatchThreshold);
     sumo::Vehicle::setSpeed(kEgoId, std::max(0.0, speed));
     return true;
   } catch (const libsumo::FatalTraCIError& e) {
@@ -392,24 +388,47 @@ bool LIDARAD_BACKEND_CLASS::move_ego(const Pose2& centre, double speed, double l
   }
 }
 
+void LIDARAD_BACKEND_CLASS::remove_ego() {
+  if (!ego_added_) return;
+  try {
+    select();
+    sumo::Vehicle::remove(kEgoId);
+  } catch (const std::exception& e) {
+    fail("could not remove the ego", e);
+  }
+  ego_added_ = ego_present_ = false;
+  nearby_.clear();
+}
+
 void LIDARAD_BACKEND_CLASS::read_context() {
+  // Vehicles around the ego, read with plain getters and filtered by centre distance here. A
+  // SUMO context subscription gives the same list but costs ~0.1 ms per step inside libsumo;
+  // the getters cost ~1 us per vehicle. Sizes are read once per vehicle.
   nearby_.clear();
   if (!ego_present_) return;
-  const auto results = sumo::Vehicle::getContextSubscriptionResults(kEgoId);
-  nearby_.reserve(results.size());
-  for (const auto& [id, vars] : results) {
+  const auto ego_pos = sumo::Vehicle::getPosition(kEgoId);
+  const double ego_heading = heading_from_sumo(sumo::Vehicle::getAngle(kEgoId));
+  const double ego_len = sumo::Vehicle::getLength(kEgoId);
+  const Eigen::Vector2d ego_centre = Eigen::Vector2d(ego_pos.x, ego_pos.y) -
+                                     0.5 * ego_len * Eigen::Vector2d(std::cos(ego_heading), std::sin(ego_heading));
+  ego_centre_ = ego_centre;
+  for (const auto& id : sumo::Vehicle::getIDList()) {
     if (id == kEgoId) continue;
+    const auto pos = sumo::Vehicle::getPosition(id);
+    const Eigen::Vector2d front(pos.x, pos.y);
+    if ((front - ego_centre).squaredNorm() > (options_.context_radius + 12.0) * (options_.context_radius + 12.0)) continue;
     TrafficVehicle v;
     v.handle = handle_of(id);
-    const auto pos = std::dynamic_pointer_cast<libsumo::TraCIPosition>(vars.at(libsumo::VAR_POSITION));
-    const double angle = std::dynamic_pointer_cast<libsumo::TraCIDouble>(vars.at(libsumo::VAR_ANGLE))->value;
-    v.speed = std::dynamic_pointer_cast<libsumo::TraCIDouble>(vars.at(libsumo::VAR_SPEED))->value;
-    v.box.length = std::dynamic_pointer_cast<libsumo::TraCIDouble>(vars.at(libsumo::VAR_LENGTH))->value;
-    v.box.width = std::dynamic_pointer_cast<libsumo::TraCIDouble>(vars.at(libsumo::VAR_WIDTH))->value;
-    v.box.heading = heading_from_sumo(angle);
+    auto size = sizes_.find(v.handle);
+    if (size == sizes_.end())
+      size = sizes_.emplace(v.handle, std::make_pair(sumo::Vehicle::getLength(id), sumo::Vehicle::getWidth(id))).first;
+    v.box.length = size->second.first;
+    v.box.width = size->second.second;
+    v.box.heading = heading_from_sumo(sumo::Vehicle::getAngle(id));
     // SUMO reports the front bumper: move back half a length to the centre
-    v.box.center = Eigen::Vector2d(pos->x, pos->y) -
-                   0.5 * v.box.length * Eigen::Vector2d(std::cos(v.box.heading), std::sin(v.box.heading));
+    v.box.center = front - 0.5 * v.box.length * Eigen::Vector2d(std::cos(v.box.heading), std::sin(v.box.heading));
+    if ((v.box.center - ego_centre).norm() > options_.context_radius) continue;
+    v.speed = sumo::Vehicle::getSpeed(id);
     nearby_.push_back(v);
   }
   // a stable order (by handle) so that everything downstream is deterministic

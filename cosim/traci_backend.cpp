@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <thread>
+#include <unordered_map>
 
 #include "cosim/error.h"
 #include "cosim/process_util.h"

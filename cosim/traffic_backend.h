@@ -83,12 +83,14 @@ class TrafficBackend {
   virtual void remove_vehicle(int handle) = 0;
 
   /// Inserts the ego on `route_id` (speed mode 0, lane-change mode 0: SUMO never moves it itself)
-  /// and subscribes to the vehicles around it.
+  /// and reports the vehicles around it after every step.
   virtual void add_ego(const std::string& route_id, const std::string& type_id, int lane, double pos,
                        double speed) = 0;
   /// Places the ego (centre pose, m/s) for the next step, mapped onto its route when possible.
   /// Re-inserts it first if SUMO dropped it. Returns false when SUMO could not place it.
   virtual bool move_ego(const Pose2& centre, double speed, double length) = 0;
+  /// Takes the ego out of SUMO (until the next add_ego); for measuring SUMO without the ego.
+  virtual void remove_ego() = 0;
   /// True while SUMO has the ego in its network.
   virtual bool ego_in_network() const = 0;
 
