@@ -1,0 +1,220 @@
+#include "model/model_free_util.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <ATen/CPUGeneratorImpl.h>
+
+namespace lidarad::model {
+
+MlpActivation parse_mlp_activation(const std::string& name) {
+  if (name == "relu") return MlpActivation::kReLU;
+  if (name == "tanh") return MlpActivation::kTanh;
+  throw std::invalid_argument("activation: expected 'relu' or 'tanh', got '" + name + "'");
+}
+
+std::string mlp_activation_name(MlpActivation activation) {
+  return activation == MlpActivation::kReLU ? "relu" : "tanh";
+}
+
+MlpImpl::MlpImpl(int64_t in_dim, const std::vector<int64_t>& hidden, int64_t out_dim, MlpActivation activation)
+    : activation_(activation) {
+  if (in_dim <= 0 || out_dim <= 0) throw std::invalid_argument("Mlp: input and output sizes must be positive");
+  int64_t prev = in_dim;
+  std::vector<int64_t> sizes = hidden;
+  sizes.push_back(out_dim);
+  for (size_t i = 0; i < sizes.size(); ++i) {
+    if (sizes[i] <= 0) throw std::invalid_argument("Mlp: hidden sizes must be positive");
+    layers_.push_back(register_module("fc" + std::to_string(i), torch::nn::Linear(prev, sizes[i])));
+    prev = sizes[i];
+  }
+}
+
+torch::Tensor MlpImpl::forward(const torch::Tensor& x) {
+  torch::Tensor h = x;
+  for (size_t i = 0; i < layers_.size(); ++i) {
+    h = layers_[i]->forward(h);
+    if (i + 1 < layers_.size()) h = activation_ == MlpActivation::kReLU ? torch::relu(h) : torch::tanh(h);
+  }
+  return h;
+}
+
+void MlpImpl::orthogonal_init(double hidden_gain, double output_gain) {
+  torch::NoGradGuard no_grad;
+  for (size_t i = 0; i < layers_.size(); ++i) {
+    torch::nn::init::orthogonal_(layers_[i]->weight, i + 1 < layers_.size() ? hidden_gain : output_gain);
+    torch::nn::init::zeros_(layers_[i]->bias);
+  }
+}
+
+RunningMeanStd::RunningMeanStd(int dim) {
+  if (dim <= 0) throw std::invalid_argument("RunningMeanStd: dimension must be positive");
+  mean_.assign(static_cast<size_t>(dim), 0.0);
+  var_.assign(static_cast<size_t>(dim), 1.0);
+}
+
+void RunningMeanStd::update(const std::vector<float>& x) {
+  if (x.size() != mean_.size())
+    throw std::invalid_argument("RunningMeanStd: expected " + std::to_string(mean_.size()) + " values, got " +
+                                std::to_string(x.size()));
+  // merge (mean, var, count) with a batch of one sample (batch var 0)
+  const double total = count_ + 1.0;
+  for (size_t i = 0; i < mean_.size(); ++i) {
+    const double delta = static_cast<double>(x[i]) - mean_[i];
+    const double m2 = var_[i] * count_ + delta * delta * count_ / total;
+    mean_[i] += delta / total;
+    var_[i] = m2 / total;
+  }
+  count_ = total;
+}
+
+std::vector<float> RunningMeanStd::normalize(const std::vector<float>& x, double clip) const {
+  if (x.size() != mean_.size())
+    throw std::invalid_argument("RunningMeanStd: expected " + std::to_string(mean_.size()) + " values, got " +
+                                std::to_string(x.size()));
+  std::vector<float> out(x.size());
+  for (size_t i = 0; i < x.size(); ++i) {
+    const double z = (static_cast<double>(x[i]) - mean_[i]) / std::sqrt(var_[i] + 1e-8);
+    out[i] = static_cast<float>(std::clamp(z, -clip, clip));
+  }
+  return out;
+}
+
+void RunningMeanStd::save(torch::serialize::OutputArchive& archive, const std::string& prefix) const {
+  const auto opts = torch::TensorOptions().dtype(torch::kFloat64);
+  archive.write(prefix + "/mean", torch::tensor(mean_, opts));
+  archive.write(prefix + "/var", torch::tensor(var_, opts));
+  archive.write(prefix + "/count", torch::tensor({count_}, opts));
+}
+
+void RunningMeanStd::load(torch::serialize::InputArchive& archive, const std::string& prefix) {
+  torch::Tensor mean, var, count;
+  archive.read(prefix + "/mean", mean);
+  archive.read(prefix + "/var", var);
+  archive.read(prefix + "/count", count);
+  if (mean.numel() != static_cast<int64_t>(mean_.size()) || var.numel() != mean.numel() || count.numel() != 1)
+    throw std::runtime_error("RunningMeanStd: checkpoint statistics under '" + prefix + "' have dimension " +
+                             std::to_string(mean.numel()) + ", expected " + std::to_string(mean_.size()));
+  mean = mean.to(torch::kFloat64).contiguous();
+  var = var.to(torch::kFloat64).contiguous();
+  std::copy(mean.data_ptr<double>(), mean.data_ptr<double>() + mean.numel(), mean_.begin());
+  std::copy(var.data_ptr<double>(), var.data_ptr<double>() + var.numel(), var_.begin());
+  count_ = count.to(torch::kFloat64).item<double>();
+}
+
+void soft_update(torch::nn::Module& target, const torch::nn::Module& source, double tau) {
+  if (!(tau >= 0.0 && tau <= 1.0)) throw std::invalid_argument("soft_update: tau must lie in [0, 1]");
+  torch::NoGradGuard no_grad;
+  auto blend = [tau](torch::OrderedDict<std::string, torch::Tensor> dst,
+                     const torch::OrderedDict<std::string, torch::Tensor>& src) {
+    if (dst.size() != src.size()) throw std::invalid_argument("soft_update: modules have different parameter sets");
+    for (auto& item : dst) {
+      const torch::Tensor* s = src.find(item.key());
+      if (s == nullptr || !s->sizes().equals(item.value().sizes()))
+        throw std::invalid_argument("soft_update: parameter '" + item.key() + "' missing or of different shape");
+      if (tau == 1.0)
+        item.value().copy_(*s);
+      else
+        item.value().mul_(1.0 - tau).add_(*s, tau);
+    }
+  };
+  blend(target.named_parameters(), source.named_parameters());
+  blend(target.named_buffers(), source.named_buffers());
+}
+
+torch::Device parse_device(const std::string& name) {
+  if (name == "cpu") return torch::Device(torch::kCPU);
+  if (name.rfind("cuda", 0) == 0) {
+    if (!torch::cuda::is_available())
+      throw std::invalid_argument("device '" + name + "' requested but no CUDA device is available");
+    try {
+      return torch::Device(name);
+    } catch (const c10::Error&) {
+      throw std::invalid_argument("device: expected 'cpu', 'cuda' or 'cuda:N', got '" + name + "'");
+    }
+  }
+  throw std::invalid_argument("device: expected 'cpu', 'cuda' or 'cuda:N', got '" + name + "'");
+}
+
+void with_seeded_default_generator(uint64_t seed, const std::function<void()>& init) {
+  auto gen = at::detail::getDefaultCPUGenerator();
+  torch::Tensor saved;
+  {
+    std::lock_guard<std::mutex> lock(gen.mutex());
+    saved = gen.get_state();
+    gen.set_current_seed(seed);
+  }
+  try {
+    init();
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(gen.mutex());
+    gen.set_state(saved);
+    throw;
+  }
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  gen.set_state(saved);
+}
+
+bool gradients_finite(const std::vector<torch::Tensor>& parameters) {
+  for (const auto& p : parameters) {
+    const auto& g = p.grad();
+    if (g.defined() && !torch::isfinite(g).all().item<bool>()) return false;
+  }
+  return true;
+}
+
+void write_generator(torch::serialize::OutputArchive& archive, const std::string& key, at::Generator& gen) {
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  archive.write(key, gen.get_state());
+}
+
+void read_generator(torch::serialize::InputArchive& archive, const std::string& key, at::Generator& gen) {
+  torch::Tensor state;
+  archive.read(key, state);
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  gen.set_state(state);
+}
+
+void write_module(torch::serialize::OutputArchive& archive, const std::string& key, const torch::nn::Module& module) {
+  torch::serialize::OutputArchive sub;
+  module.save(sub);
+  archive.write(key, sub);
+}
+
+void read_module(torch::serialize::InputArchive& archive, const std::string& key, torch::nn::Module& module,
+                 const torch::Device& device) {
+  torch::serialize::InputArchive sub;
+  if (!archive.try_read(key, sub)) throw std::runtime_error("checkpoint: missing module '" + key + "'");
+  module.load(sub);
+  module.to(device);
+}
+
+void write_optimizer(torch::serialize::OutputArchive& archive, const std::string& key,
+                     const torch::optim::Optimizer& optimizer) {
+  torch::serialize::OutputArchive sub;
+  optimizer.save(sub);
+  archive.write(key, sub);
+}
+
+void read_optimizer(torch::serialize::InputArchive& archive, const std::string& key,
+                    torch::optim::Optimizer& optimizer) {
+  torch::serialize::InputArchive sub;
+  if (!archive.try_read(key, sub)) throw std::runtime_error("checkpoint: missing optimiser state '" + key + "'");
+  optimizer.load(sub);
+}
+
+void reject_unknown_yaml_keys(const YAML::Node& node, const std::vector<std::string>& known, const std::string& what) {
+  if (!node || node.IsNull()) return;
+  if (!node.IsMap()) throw std::invalid_argument(what + ": expected a YAML map of options");
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw std::invalid_argument(what + ": unknown key '" + key + "' (known keys: " + list + ")");
+    }
+  }
+}
+
+}  // namespace lidarad::model
