@@ -212,10 +212,10 @@ PpoAgent::PpoAgent(const ObservationSpec& spec, const PpoOptions& options)
   critic_->to(device_);
   log_std_ = torch::full({act_dim_}, options_.init_log_std, torch::kFloat32).to(device_).requires_grad_(true);
 
-  std::vector<torch::Tensor> params = actor_->parameters();
-  for (auto& p : critic_->parameters()) params.push_back(p);
-  params.push_back(log_std_);
-  opt_ = std::make_unique<torch::optim::Adam>(params,
+  params_ = actor_->parameters();
+  for (auto& p : critic_->parameters()) params_.push_back(p);
+  params_.push_back(log_std_);
+  opt_ = std::make_unique<torch::optim::Adam>(params_,
                                               torch::optim::AdamOptions(options_.learning_rate).eps(options_.adam_eps));
   rollout_ = std::make_unique<Rollout>();
 }
@@ -332,10 +332,10 @@ UpdateResult PpoAgent::update() {
       loss.backward();
       double grad_norm = 0.0;
       if (options_.max_grad_norm > 0) {
-        grad_norm = torch::nn::utils::clip_grad_norm_(opt_->parameters(), options_.max_grad_norm);
+        grad_norm = torch::nn::utils::clip_grad_norm_(params_, options_.max_grad_norm);
       } else {
         double sq = 0.0;
-        for (const auto& p : opt_->parameters())
+        for (const auto& p : params_)
           if (p.grad().defined()) sq += p.grad().pow(2).sum().item<double>();
         grad_norm = std::sqrt(sq);
       }

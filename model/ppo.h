@@ -138,6 +138,7 @@ class PpoAgent : public Agent {
   Mlp critic_{nullptr};  ///< normalised obs [B, D] -> value [B, 1]
   torch::Tensor log_std_;
   std::unique_ptr<torch::optim::Adam> opt_;
+  std::vector<torch::Tensor> params_;  ///< actor, critic, log_std_: everything opt_ steps
   RunningMeanStd obs_rms_;
   std::unique_ptr<Rollout> rollout_;
   at::Generator gen_;  ///< CPU generator for action noise and minibatch permutations

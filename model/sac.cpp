@@ -208,9 +208,9 @@ SacAgent::SacAgent(const ObservationSpec& spec, const SacOptions& options)
                    .requires_grad_(true);
 
   actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), torch::optim::AdamOptions(options_.actor_lr));
-  std::vector<torch::Tensor> critic_params = q1_->parameters();
-  for (auto& p : q2_->parameters()) critic_params.push_back(p);
-  critic_opt_ = std::make_unique<torch::optim::Adam>(critic_params, torch::optim::AdamOptions(options_.critic_lr));
+  critic_params_ = q1_->parameters();
+  for (auto& p : q2_->parameters()) critic_params_.push_back(p);
+  critic_opt_ = std::make_unique<torch::optim::Adam>(critic_params_, torch::optim::AdamOptions(options_.critic_lr));
   alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
                                                     torch::optim::AdamOptions(options_.alpha_lr));
 
@@ -314,10 +314,10 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
   const torch::Tensor u = g.mean + torch::exp(g.log_std) * torch::randn({B, act_dim_}, gen_, torch::kFloat32).to(device_);
   const torch::Tensor a_pi = torch::tanh(u) * action_scale_ + action_bias_;
   const torch::Tensor logp = squashed_gaussian_log_prob(g.mean, g.log_std, u, action_scale_);
-  for (auto& p : critic_opt_->parameters()) p.requires_grad_(false);
+  for (auto& p : critic_params_) p.requires_grad_(false);
   const torch::Tensor x_pi = torch::cat({o, a_pi}, -1);
   const torch::Tensor q_pi = torch::min(q1_->forward(x_pi), q2_->forward(x_pi)).squeeze(-1);
-  for (auto& p : critic_opt_->parameters()) p.requires_grad_(true);
+  for (auto& p : critic_params_) p.requires_grad_(true);
   const torch::Tensor actor_loss = sac_actor_loss(logp, q_pi, alpha);
   const torch::Tensor alpha_loss = sac_alpha_loss(log_alpha_, logp, target_entropy_);
 
@@ -338,7 +338,7 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
   critic_loss.backward();
   actor_loss.backward();
   if (options_.auto_entropy) alpha_loss.backward();
-  std::vector<torch::Tensor> all = critic_opt_->parameters();
+  std::vector<torch::Tensor> all = critic_params_;
   for (auto& p : actor_->parameters()) all.push_back(p);
   all.push_back(log_alpha_);
   if (!gradients_finite(all)) {

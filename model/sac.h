@@ -146,6 +146,7 @@ class SacAgent : public Agent {
   torch::Tensor log_alpha_;  ///< scalar, on device_
   std::unique_ptr<torch::optim::Adam> actor_opt_;
   std::unique_ptr<torch::optim::Adam> critic_opt_;
+  std::vector<torch::Tensor> critic_params_;  ///< Q1 then Q2 parameters, as given to critic_opt_
   std::unique_ptr<torch::optim::Adam> alpha_opt_;
 
   std::unique_ptr<Replay> replay_;

@@ -241,7 +241,7 @@ TEST(PpoAgent, LearnsPointMass) {
   o.seed = 7;
   PpoAgent agent(PointMass1D::spec(), o);
   const double before = testing::evaluate_point_mass(agent, 20, 1000);
-  testing::train_point_mass(agent, 512 * 40, 11);
+  testing::train_point_mass(agent, 512 * 25, 11);
   const double after = testing::evaluate_point_mass(agent, 20, 1000);
   std::cout << "[ppo point mass] return before " << before << ", after " << after << "\n";
   // random actions score about -50, holding still -24, a tuned PD controller -2.6
