@@ -262,6 +262,31 @@ TEST(SacAgent, CheckpointRestoresActionsAndNextUpdate) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(SacAgent, ReplayIsFifoWithCapacityAndSurvivesCheckpoint) {
+  const std::string dir = ::testing::TempDir() + "/sac_replay_test";
+  std::filesystem::remove_all(dir);
+  SacOptions o = small_options();
+  o.replay_capacity = 24;
+  SacAgent a(PointMass1D::spec(), o);
+  feed(a, 40, 6);
+  EXPECT_EQ(a.replay_size(), 24);
+  EXPECT_EQ(a.env_steps(), 40);
+  a.save(dir);
+  SacAgent b(PointMass1D::spec(), o);
+  b.load(dir);
+  EXPECT_EQ(b.replay_size(), 24);
+  // both keep overwriting the oldest rows in the same order: identical updates afterwards
+  feed(a, 5, 7);
+  feed(b, 5, 7);
+  EXPECT_EQ(a.replay_size(), 24);
+  EXPECT_EQ(a.act({0.2f, 0.1f}, false).raw, b.act({0.2f, 0.1f}, false).raw);
+  // a smaller capacity cannot hold the saved replay
+  o.replay_capacity = 16;
+  SacAgent c(PointMass1D::spec(), o);
+  EXPECT_THROW(c.load(dir), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(SacAgent, LoadRejectsMissingCheckpoint) {
   SacAgent agent(PointMass1D::spec(), small_options());
   EXPECT_THROW(agent.load(::testing::TempDir() + "/no_such_sac_checkpoint"), std::runtime_error);
