@@ -4,8 +4,12 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#ifdef LIDARAD_WITH_MODEL
+#include <torch/torch.h>
+#endif
 
 #include "apps/eval.h"
+#include "apps/train.h"
 #include "cosim/error.h"
 
 namespace {
@@ -47,14 +51,53 @@ int main(int argc, char** argv) {
   ev->add_option("--checkpoint", eval.checkpoint, "evaluate the trained agent in this checkpoint directory");
   add_env_options(ev, &eval.env, &eval_backend);
 
+  lidarad::apps::TrainOptions train;
+  std::string train_backend = "libsumo";
+  double train_density = -1.0;
+  auto* tr = app.add_subcommand("train", "train an agent on a scenario (evaluates, logs and checkpoints as it goes)");
+  tr->add_option("--agent", train.agent, "agent: sac | ppo | dreamerv3 | r2dreamer | lidar-ad | lidar-ad-no-*");
+  tr->add_option("--scenario", train.scenario, "scenario YAML file");
+  tr->add_option("--steps", train.steps, "env steps to train for")->capture_default_str();
+  tr->add_option("--seed", train.seed, "seed of the agent, the training-seed sampler and torch")->capture_default_str();
+  tr->add_option("--out", train.out, "run directory (runs/NAME): config.yaml, metrics.jsonl, episodes.csv, checkpoints/");
+  tr->add_option("--resume", train.resume, "continue the run in this directory from its latest checkpoint");
+  tr->add_option("--config", train.agent_config, "YAML file with the agent's options (unknown keys are errors)");
+  auto* tr_density = tr->add_option("--density", train_density, "traffic density in [0, 1] (overrides the scenario)");
+  tr->add_option("--eval-every", train.eval_every, "env steps between evaluations")->capture_default_str();
+  tr->add_option("--eval-episodes", train.eval_episodes, "episodes per evaluation (the scenario's first eval seeds)")
+      ->capture_default_str();
+  tr->add_option("--checkpoint-every", train.checkpoint_every, "env steps between checkpoints")->capture_default_str();
+  tr->add_option("--log-every", train.log_every, "env steps between metrics.jsonl records and progress lines")
+      ->capture_default_str();
+  tr->add_option("--device", train.device, "cpu | cuda")->capture_default_str();
+  add_env_options(tr, &train.env, &train_backend);
+  int threads = 1;
+  app.add_option("--threads", threads,
+                 "LibTorch intra-op threads (default 1: the env is single-threaded and two pools fighting over "
+                 "2 cores cost more than they give; see docs/training.md)")
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (threads < 1) throw lidarad::InputError("--threads must be >= 1");
+#ifdef LIDARAD_WITH_MODEL
+    torch::set_num_threads(threads);
+#endif
     if (ev->parsed()) {
       if (*seed_opt) eval.seed = eval_seed;
       if (*density_opt) eval.density = eval_density;
       eval.env.backend = lidarad::cosim::parse_backend_kind(eval_backend);
       if (eval.env.gui || eval.env.attach_port > 0) eval.env.backend = lidarad::cosim::BackendKind::kTraci;
       lidarad::apps::run_eval(eval);
+    }
+    if (tr->parsed()) {
+      if (*tr_density) train.density = train_density;
+      train.env.backend = lidarad::cosim::parse_backend_kind(train_backend);
+      if (train.env.gui || train.env.attach_port > 0) train.env.backend = lidarad::cosim::BackendKind::kTraci;
+      if (train.resume.empty() && (train.agent.empty() || train.scenario.empty()))
+        throw lidarad::InputError("train needs --agent and --scenario (or --resume RUN_DIR)");
+      const auto r = lidarad::apps::run_train(train);
+      if (r.interrupted) return 130;
     }
   } catch (const lidarad::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -1,0 +1,357 @@
+#include "apps/train.h"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "apps/agent_factory.h"
+#include "apps/eval.h"
+#include "apps/run_dir.h"
+#include "apps/scenario_loader.h"
+#include "cosim/error.h"
+
+namespace lidarad::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// an agent that acts through the Policy interface (deterministic, for evaluation)
+class EvalAgentPolicy final : public Policy {
+ public:
+  explicit EvalAgentPolicy(model::Agent* agent) : agent_(agent) {}
+  std::string name() const override { return agent_->name(); }
+  void begin_episode(const cosim::DrivingEnv&) override { agent_->begin_episode(); }
+  Action act(const cosim::DrivingEnv&, const std::vector<float>& obs) override {
+    const Action a = agent_->act(obs, false).action;
+    return a.is_finite() ? a : Action{};
+  }
+
+ private:
+  model::Agent* agent_;
+};
+
+std::string format_duration(double s) {
+  if (!(s >= 0) || s > 1e7) return "--:--:--";
+  char buf[32];
+  const long t = static_cast<long>(s);
+  std::snprintf(buf, sizeof(buf), "%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+// training state beside the agent's own checkpoint
+struct TrainerState {
+  long long env_steps = 0;
+  long long episodes = 0;
+  long long updates = 0;
+  long long skipped = 0;
+  long long next_eval = 0;
+  long long next_checkpoint = 0;
+  long long next_log = 0;
+  std::string seed_rng;  // std::mt19937_64 textual state
+};
+
+nlohmann::json to_json(const TrainerState& s) {
+  return {{"env_steps", s.env_steps}, {"episodes", s.episodes}, {"updates", s.updates}, {"skipped_updates", s.skipped},
+          {"next_eval", s.next_eval}, {"next_checkpoint", s.next_checkpoint}, {"next_log", s.next_log},
+          {"seed_rng", s.seed_rng}};
+}
+
+TrainerState trainer_from_json(const nlohmann::json& j) {
+  TrainerState s;
+  s.env_steps = j.at("env_steps");
+  s.episodes = j.at("episodes");
+  s.updates = j.at("updates");
+  s.skipped = j.at("skipped_updates");
+  s.next_eval = j.at("next_eval");
+  s.next_checkpoint = j.at("next_checkpoint");
+  s.next_log = j.at("next_log");
+  s.seed_rng = j.at("seed_rng");
+  return s;
+}
+
+void save_checkpoint(const std::string& out, const model::Agent& agent, const TrainerState& st) {
+  const fs::path root = fs::path(out) / "checkpoints";
+  const std::string name = "step_" + std::to_string(st.env_steps);
+  const fs::path tmp = root / (name + ".tmp");
+  const fs::path final_dir = root / name;
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  agent.save((tmp / "agent").string());
+  write_text_atomically((tmp / "trainer.json").string(), to_json(st).dump(2) + "\n");
+  fs::remove_all(final_dir);
+  fs::rename(tmp, final_dir);
+  // the pointer to the newest complete checkpoint moves last, atomically
+  write_text_atomically((root / "latest").string(), name + "\n");
+  // keep the two newest
+  std::vector<std::pair<long long, fs::path>> all;
+  for (const auto& e : fs::directory_iterator(root)) {
+    const auto fn = e.path().filename().string();
+    if (e.is_directory() && fn.rfind("step_", 0) == 0 && fn.find(".tmp") == std::string::npos)
+      all.emplace_back(std::stoll(fn.substr(5)), e.path());
+  }
+  std::sort(all.begin(), all.end());
+  for (size_t i = 0; i + 2 < all.size(); ++i) fs::remove_all(all[i].second);
+}
+
+std::string latest_checkpoint(const std::string& out) {
+  const fs::path latest = fs::path(out) / "checkpoints" / "latest";
+  std::ifstream in(latest);
+  std::string name;
+  if (!(in >> name)) return "";
+  const fs::path dir = fs::path(out) / "checkpoints" / name;
+  return fs::exists(dir / "trainer.json") ? dir.string() : "";
+}
+
+}  // namespace
+
+TrainResult run_train(const TrainOptions& given) {
+  TrainOptions o = given;
+  YAML::Node stored;
+  if (!o.resume.empty()) {
+    // a resumed run takes its settings from its own config.yaml; --steps may extend it
+    const fs::path cfg = fs::path(o.resume) / "config.yaml";
+    if (!fs::exists(cfg)) throw InputError(o.resume + ": not a training run (no config.yaml)");
+    stored = YAML::LoadFile(cfg.string());
+    const auto t = stored["train"];
+    o.out = o.resume;
+    o.agent = t["agent"].as<std::string>();
+    o.scenario = t["scenario"].as<std::string>();
+    o.seed = t["seed"].as<uint64_t>();
+    if (t["density"]) o.density = t["density"].as<double>();
+    o.eval_every = t["eval_every"].as<long long>();
+    o.eval_episodes = t["eval_episodes"].as<int>();
+    o.checkpoint_every = t["checkpoint_every"].as<long long>();
+    o.log_every = t["log_every"].as<long long>();
+    if (given.steps == TrainOptions{}.steps) o.steps = t["steps"].as<long long>();
+  }
+  // validate everything before anything is written
+  const auto names = agent_names();
+  if (std::find(names.begin(), names.end(), o.agent) == names.end()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw InputError("unknown agent '" + o.agent + "' (expected one of: " + list + ")");
+  }
+  if (o.scenario.empty()) throw InputError("--scenario is required");
+  if (o.out.empty()) throw InputError("--out is required (e.g. runs/NAME)");
+  if (o.steps < 1) throw InputError("--steps must be >= 1");
+  if (o.eval_every < 0 || o.checkpoint_every < 1 || o.log_every < 1 || o.eval_episodes < 1)
+    throw InputError("--eval-every must be >= 0 and --checkpoint-every, --log-every, --eval-episodes >= 1");
+  const auto spec = load_spec(o.scenario, o.density);
+  YAML::Node agent_config;
+  if (!stored.IsNull() && stored["agent"]) {
+    agent_config = stored["agent"];
+  } else if (!o.agent_config.empty()) {
+    if (!fs::exists(o.agent_config)) throw InputError(o.agent_config + ": agent config file not found");
+    try {
+      agent_config = YAML::LoadFile(o.agent_config);
+    } catch (const YAML::ParserException& e) {
+      throw InputError(at_location(o.agent_config, e.mark.line + 1, "malformed YAML: " + e.msg));
+    }
+  }
+  if (o.resume.empty() && fs::exists(fs::path(o.out) / "config.yaml"))
+    throw InputError(o.out + " already holds a run; use --resume " + o.out + " to continue it or choose another --out");
+  const auto eval_seeds = evaluation_seeds(spec, std::min<int>(o.eval_episodes, static_cast<int>(spec.eval_seeds.size())), std::nullopt);
+  auto provider = make_provider(spec);
+  cosim::DrivingEnv env(provider, o.env);
+  auto agent = make_agent(o.agent, env.observation_spec(), agent_config, o.seed, o.device);
+  const YAML::Node resolved = resolved_agent_config(o.agent, agent_config, o.seed, o.device);
+
+  TrainerState st;
+  std::mt19937_64 seed_rng(o.seed);
+  if (!o.resume.empty()) {
+    const std::string ck = latest_checkpoint(o.out);
+    if (ck.empty()) throw InputError(o.out + ": no complete checkpoint to resume from");
+    std::ifstream in(fs::path(ck) / "trainer.json");
+    st = trainer_from_json(nlohmann::json::parse(in));
+    agent->load((fs::path(ck) / "agent").string());
+    std::istringstream rs(st.seed_rng);
+    rs >> seed_rng;
+    if (o.progress) std::printf("[train] resumed %s at env step %lld (%lld episodes)\n", ck.c_str(), st.env_steps, st.episodes);
+  } else {
+    st.next_eval = o.eval_every > 0 ? o.eval_every : o.steps;
+    st.next_checkpoint = o.checkpoint_every;
+    st.next_log = o.log_every;
+    YAML::Node config;
+    config["train"]["agent"] = o.agent;
+    config["train"]["scenario"] = fs::absolute(o.scenario).string();
+    config["train"]["steps"] = o.steps;
+    config["train"]["seed"] = o.seed;
+    if (o.density) config["train"]["density"] = *o.density;
+    config["train"]["eval_every"] = o.eval_every;
+    config["train"]["eval_episodes"] = o.eval_episodes;
+    config["train"]["checkpoint_every"] = o.checkpoint_every;
+    config["train"]["log_every"] = o.log_every;
+    config["train"]["device"] = o.device;
+    config["train"]["backend"] = cosim::to_string(o.env.backend);
+    config["scenario"]["name"] = spec.name;
+    config["scenario"]["density"] = spec.density;
+    config["scenario"]["horizon"] = spec.horizon;
+    config["agent"] = resolved;
+    std::ostringstream ys;
+    ys << config;
+    write_text_atomically((fs::path(o.out) / "config.yaml").string(), ys.str() + "\n");
+  }
+
+  std::ofstream metrics((fs::path(o.out) / "metrics.jsonl").string(), std::ios::app);
+  const fs::path episodes_path = fs::path(o.out) / "episodes.csv";
+  if (!fs::exists(episodes_path))
+    write_text_atomically(episodes_path.string(),
+                          "env_step,seed,reward,success,route_completion,average_speed_kmh,steering_delta,acc_delta,length,termination\n");
+  g_stop_signal = 0;
+  auto old_int = std::signal(SIGINT, on_stop_signal);
+  auto old_term = std::signal(SIGTERM, on_stop_signal);
+
+  TrainResult result;
+  std::deque<double> recent_returns, recent_success;
+  std::map<std::string, std::pair<double, int>> loss_sums;
+  const auto t_start = std::chrono::steady_clock::now();
+  auto t_log = t_start;
+  long long steps_at_log = st.env_steps, updates_at_log = st.updates;
+  const long long steps_at_start = st.env_steps;
+
+  auto run_evaluation = [&]() {
+    EvalAgentPolicy policy(agent.get());
+    const auto r = evaluate(env, policy, eval_seeds);
+    std::ofstream csv(episodes_path, std::ios::app);
+    for (const auto& e : r.episodes) {
+      const std::string row = episodes_csv({e});
+      csv << st.env_steps << "," << row.substr(row.find('\n') + 1);
+    }
+    csv.flush();
+    const auto& s = r.summary;
+    nlohmann::json j = {{"type", "eval"}, {"env_step", st.env_steps}, {"episodes", s.episodes},
+                        {"eval/return", s.reward.mean}, {"eval/return_std", s.reward.std},
+                        {"eval/success_rate", s.success.mean}, {"eval/route_completion", s.route_completion.mean},
+                        {"eval/average_speed_kmh", s.average_speed_kmh.mean}, {"eval/steering_delta", s.steering_delta.mean},
+                        {"eval/acc_delta", s.acc_delta.mean}};
+    metrics << j.dump() << "\n";
+    metrics.flush();
+    result.last_eval_return = s.reward.mean;
+    result.last_eval_success = s.success.mean;
+    if (o.progress)
+      std::printf("[eval ] step %lld: return %.2f ± %.2f  SR %.0f%%  RC %.1f%%  (%d episodes)\n", st.env_steps, s.reward.mean,
+                  s.reward.std, 100.0 * s.success.mean, 100.0 * s.route_completion.mean, s.episodes);
+  };
+
+  while (st.env_steps < o.steps && g_stop_signal == 0) {
+    // one training episode on a training seed
+    const uint64_t ep_seed = spec.train_seed_start + std::uniform_int_distribution<uint64_t>(0, spec.train_seed_count - 1)(seed_rng);
+    auto obs = env.reset(ep_seed);
+    agent->begin_episode();
+    double ep_return = 0.0;
+    bool ep_success = false;
+    while (st.env_steps < o.steps && g_stop_signal == 0) {
+      model::ActOutput act = agent->act(obs, true);
+      if (!act.action.is_finite()) {
+        ++st.skipped;  // a non-finite action never reaches the env or the replay
+        act = model::ActOutput{};
+      }
+      auto r = env.step(act.action);
+      ++st.env_steps;
+      ep_return += r.reward;
+      model::Transition tr;
+      tr.obs = std::move(obs);
+      tr.act = act;
+      tr.reward = r.reward;
+      tr.next_obs = r.obs;
+      tr.terminated = r.terminated;
+      tr.truncated = r.truncated;
+      agent->observe(tr);
+      const auto u = agent->update();
+      st.updates += u.num_updates;
+      st.skipped += u.num_skipped_nonfinite;
+      for (const auto& m : u.metrics) {
+        auto& acc = loss_sums[m.name];
+        acc.first += m.value;
+        acc.second += 1;
+      }
+      obs = std::move(r.obs);
+      if (st.env_steps >= st.next_log) {
+        const auto now = std::chrono::steady_clock::now();
+        const double dt = std::chrono::duration<double>(now - t_log).count();
+        const double sps = dt > 0 ? (st.env_steps - steps_at_log) / dt : 0.0;
+        const double ups = dt > 0 ? (st.updates - updates_at_log) / dt : 0.0;
+        nlohmann::json j = {{"type", "train"}, {"env_step", st.env_steps}, {"episodes", st.episodes},
+                            {"updates", st.updates}, {"skipped_updates", st.skipped},
+                            {"env_steps_per_second", sps}, {"updates_per_second", ups}};
+        double mean_ret = 0.0, mean_sr = 0.0;
+        for (double v : recent_returns) mean_ret += v;
+        for (double v : recent_success) mean_sr += v;
+        if (!recent_returns.empty()) {
+          mean_ret /= static_cast<double>(recent_returns.size());
+          mean_sr /= static_cast<double>(recent_success.size());
+          j["train/return"] = mean_ret;
+          j["train/success_rate"] = mean_sr;
+        }
+        for (const auto& [name, acc] : loss_sums) j[name] = acc.first / std::max(1, acc.second);
+        loss_sums.clear();
+        metrics << j.dump() << "\n";
+        metrics.flush();
+        if (o.progress) {
+          const double elapsed = std::chrono::duration<double>(now - t_start).count();
+          const double overall = elapsed > 0 ? (st.env_steps - steps_at_start) / elapsed : 0.0;
+          std::printf("[train] step %lld/%lld (%.0f%%)  ep %lld  return(20) %.1f  SR(20) %.0f%%  %.0f steps/s  %.2f upd/s  ETA %s\n",
+                      st.env_steps, o.steps, 100.0 * st.env_steps / o.steps, st.episodes, mean_ret, 100.0 * mean_sr, sps, ups,
+                      format_duration(overall > 0 ? (o.steps - st.env_steps) / overall : -1).c_str());
+          std::fflush(stdout);
+        }
+        t_log = now;
+        steps_at_log = st.env_steps;
+        updates_at_log = st.updates;
+        st.next_log += o.log_every;
+      }
+      if (r.terminated || r.truncated) {
+        ep_success = r.info.success;
+        break;
+      }
+    }
+    ++st.episodes;
+    recent_returns.push_back(ep_return);
+    recent_success.push_back(ep_success ? 1.0 : 0.0);
+    if (recent_returns.size() > 20) {
+      recent_returns.pop_front();
+      recent_success.pop_front();
+    }
+    // evaluations and checkpoints happen between episodes
+    if (st.env_steps >= st.next_eval && st.env_steps < o.steps) {
+      run_evaluation();
+      st.next_eval += o.eval_every > 0 ? o.eval_every : o.steps;
+    }
+    if (st.env_steps >= st.next_checkpoint || g_stop_signal != 0) {
+      std::ostringstream rs;
+      rs << seed_rng;
+      st.seed_rng = rs.str();
+      save_checkpoint(o.out, *agent, st);
+      while (st.next_checkpoint <= st.env_steps) st.next_checkpoint += o.checkpoint_every;
+    }
+  }
+  result.interrupted = g_stop_signal != 0;
+  if (!result.interrupted) run_evaluation();
+  std::ostringstream rs;
+  rs << seed_rng;
+  st.seed_rng = rs.str();
+  save_checkpoint(o.out, *agent, st);
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
+  if (o.progress && result.interrupted)
+    std::printf("[train] interrupted at env step %lld: checkpoint written; continue with --resume %s\n", st.env_steps, o.out.c_str());
+  result.env_steps = st.env_steps;
+  result.episodes = st.episodes;
+  result.updates = st.updates;
+  result.skipped_updates = st.skipped;
+  return result;
+}
+
+}  // namespace lidarad::apps

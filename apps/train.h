@@ -1,0 +1,45 @@
+// `lidarad train`: collects with an agent, updates on its schedule, evaluates every E steps on
+// the scenario's fixed evaluation seeds, logs, checkpoints atomically, resumes.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "cosim/driving_env.h"
+
+namespace lidarad::apps {
+
+/// Everything `lidarad train` takes. Defaults are the documented ones (docs/training.md).
+struct TrainOptions {
+  std::string agent;                 ///< agent name (apps/agent_factory.h)
+  std::string scenario;              ///< scenario YAML
+  long long steps = 100000;          ///< total env steps to train for
+  uint64_t seed = 0;                 ///< drives the agent, the training-seed sampler and torch
+  std::string out;                   ///< run directory runs/<name>
+  std::string resume;                ///< continue the run in this directory ("" = new run)
+  std::string agent_config;          ///< YAML file with the agent's options ("" = defaults)
+  std::optional<double> density;     ///< overrides the scenario's traffic density
+  long long eval_every = 10000;      ///< env steps between evaluations (0 = only at the end)
+  int eval_episodes = 5;             ///< evaluation episodes (the scenario's first eval seeds)
+  long long checkpoint_every = 10000;  ///< env steps between checkpoints
+  long long log_every = 1000;        ///< env steps between metrics.jsonl records
+  std::string device = "cpu";        ///< cpu | cuda
+  cosim::EnvOptions env;             ///< backend, LiDAR options
+  bool progress = true;              ///< print progress lines
+};
+
+/// What a finished (or interrupted) run reached.
+struct TrainResult {
+  long long env_steps = 0;
+  long long episodes = 0;
+  long long updates = 0;
+  long long skipped_updates = 0;  ///< updates skipped for a non-finite loss or action
+  bool interrupted = false;       ///< stopped by SIGINT/SIGTERM (a checkpoint was written)
+  double last_eval_return = 0.0;
+  double last_eval_success = 0.0;
+};
+
+/// Runs `lidarad train`. Throws InputError for bad input before anything is written.
+TrainResult run_train(const TrainOptions& options);
+
+}  // namespace lidarad::apps
