@@ -341,6 +341,7 @@ std::string fmt(double v, int digits) {
 
 struct NetEdge {
   std::string id;
+  std::string from, to;        ///< junction ids
   double length = 0.0;         ///< lane 0 length, m
   bool passenger = false;      ///< some lane allows vClass passenger
   std::vector<Polyline> lanes; ///< lane centre lines by index
@@ -419,6 +420,8 @@ Net parse_net(const std::string& path) {
     if (function != nullptr && std::strcmp(function, "normal") != 0) continue;
     NetEdge edge;
     edge.id = id;
+    edge.from = e->Attribute("from") ? e->Attribute("from") : "";
+    edge.to = e->Attribute("to") ? e->Attribute("to") : "";
     for (const auto* l = e->FirstChildElement("lane"); l; l = l->NextSiblingElement("lane")) {
       if (edge.lanes.empty()) edge.length = l->DoubleAttribute("length", 0.0);
       edge.lanes.push_back(parse_shape(l->Attribute("shape")));
@@ -541,7 +544,18 @@ Route user_route(const Net& net, const ImportOptions& o, const std::string& net_
   return {path_to(sp, to), sp.dist[to]};
 }
 
-/// The longest shortest path among the sampled sources (ties: first source / target by id).
+/// True when the path uses an edge and its reverse (from/to swapped): a U-turn through a loop.
+bool has_reversal(const Net& net, const std::vector<int>& path) {
+  std::set<std::pair<std::string, std::string>> seen;
+  for (int e : path) seen.insert({net.edges[e].from, net.edges[e].to});
+  for (int e : path) {
+    if (seen.count({net.edges[e].to, net.edges[e].from})) return true;
+  }
+  return false;
+}
+
+/// The longest shortest path without reversal among the sampled sources (ties: first source and
+/// target by id).
 Route longest_route(const Net& net, int max_sources) {
   std::vector<int> sources;
   for (int i = 0; i < static_cast<int>(net.edges.size()); ++i) {
@@ -559,15 +573,24 @@ Route longest_route(const Net& net, int max_sources) {
   Route best;
   for (int s : sources) {
     const ShortestPaths sp = dijkstra(net, s);
-    int far = -1;
+    std::vector<int> targets;
     for (int e = 0; e < static_cast<int>(net.edges.size()); ++e) {
-      if (!std::isfinite(sp.dist[e])) continue;
-      if (far < 0 || sp.dist[e] > sp.dist[far] + 1e-9 ||
-          (std::fabs(sp.dist[e] - sp.dist[far]) <= 1e-9 && net.edges[e].id < net.edges[far].id)) {
-        far = e;
+      if (std::isfinite(sp.dist[e]) && sp.dist[e] > best.length + 1e-9) targets.push_back(e);
+    }
+    std::sort(targets.begin(), targets.end(), [&](int a, int b) {
+      if (sp.dist[a] != sp.dist[b]) return sp.dist[a] > sp.dist[b];
+      return net.edges[a].id < net.edges[b].id;
+    });
+    for (int t : targets) {
+      std::vector<int> path = path_to(sp, t);
+      if (!has_reversal(net, path)) {
+        best = {std::move(path), sp.dist[t]};
+        break;
       }
     }
-    if (far >= 0 && sp.dist[far] > best.length + 1e-9) best = {path_to(sp, far), sp.dist[far]};
+  }
+  if (best.edges.empty() && !sources.empty()) {
+    best = {{sources.front()}, net.edges[sources.front()].length};
   }
   return best;
 }

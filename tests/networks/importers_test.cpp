@@ -1,12 +1,422 @@
+// Tests of networks/importers.{h,cpp}: real netconvert on the real third-party files of
+// ../shared/data (see its MANIFEST.md). Without that folder the tests skip, or fail when CI=true.
 #include "networks/importers.h"
+
 #include <gtest/gtest.h>
-#include <iostream>
-TEST(Smoke, Run) {
-  lidarad::networks::ImportOptions o; o.out_dir = "/tmp/imp/out"; o.keep_intermediate = true;
-  for (auto r : {lidarad::networks::import_osm(std::string(LIDARAD_SHARED_DATA_DIR) + "/osm/monaco_place_darmes_roundabout.osm", o),
-                 lidarad::networks::import_opendrive(std::string(LIDARAD_SHARED_DATA_DIR) + "/opendrive/smarts_od_newmarket.xodr", o),
-                 lidarad::networks::import_scenarionet(std::string(LIDARAD_SHARED_DATA_DIR) + "/scenarionet/sd_waymo_v1.2_eb4b91b10ca94ff2.pkl", o)[0]}) {
-    std::cout << r.name << " e " << r.num_edges << " j " << r.num_junctions << " rb " << r.num_roundabouts << " route " << r.route_edges.size() << " " << r.route_length_m << " m, t " << r.import_seconds << " warn " << r.netconvert_warnings << "\n";
-    for (auto& n : r.notes) std::cout << "  " << n << "\n";
+#include <tinyxml2.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cosim/error.h"
+
+namespace lidarad::networks {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kDataDir = LIDARAD_SHARED_DATA_DIR;
+const fs::path kOsm = kDataDir / "osm" / "monaco_place_darmes_roundabout.osm";
+const fs::path kXodr = kDataDir / "opendrive" / "smarts_od_newmarket.xodr";
+const fs::path kPkl = kDataDir / "scenarionet" / "sd_waymo_v1.2_eb4b91b10ca94ff2.pkl";
+
+#define REQUIRE_SHARED_DATA()                                                             \
+  do {                                                                                    \
+    if (!fs::is_directory(kDataDir)) {                                                    \
+      const char* ci = std::getenv("CI");                                                 \
+      if (ci != nullptr && std::string(ci) == "true") {                                   \
+        FAIL() << "shared test data folder missing: " << kDataDir;                        \
+      }                                                                                   \
+      GTEST_SKIP() << "shared test data folder missing (" << kDataDir                     \
+                   << "); the importer tests need ../shared/data";                        \
+    }                                                                                     \
+  } while (0)
+
+/// A fresh folder per test, removed afterwards.
+class ImportersTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("lidarad_importers_test_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    options_.out_dir = (dir_ / "out").string();
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  /// Runs a Python snippet (numpy + pickle) with /usr/bin/python3; SRC and DST are bound to the
+  /// real pickle and `dst` inside the temp folder.
+  fs::path python_pickle(const std::string& name, const std::string& body) {
+    const fs::path dst = dir_ / name;
+    const fs::path script = dir_ / (name + ".py");
+    std::ofstream(script) << "import pickle, numpy as np\nSRC = " << '"' << kPkl.string() << '"'
+                          << "\nDST = " << '"' << dst.string() << '"' << "\n" << body << "\n";
+    const std::string cmd = "/usr/bin/python3 " + script.string();
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return dst;
+  }
+
+  fs::path dir_;
+  ImportOptions options_;
+};
+
+using Polyline = std::vector<std::pair<double, double>>;
+
+Polyline parse_shape(const char* text) {
+  Polyline line;
+  std::istringstream in(text ? text : "");
+  for (std::string pt; in >> pt;) {
+    const auto c = pt.find(',');
+    line.push_back({std::stod(pt.substr(0, c)), std::stod(pt.substr(c + 1))});
+  }
+  return line;
+}
+
+double distance_to(const Polyline& l, double x, double y) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < l.size(); ++i) {
+    const double ax = l[i].first, ay = l[i].second;
+    const double bx = l[i + 1].first - ax, by = l[i + 1].second - ay;
+    const double len2 = bx * bx + by * by;
+    const double t = len2 > 0 ? std::clamp(((x - ax) * bx + (y - ay) * by) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, std::hypot(x - ax - t * bx, y - ay - t * by));
+  }
+  return best;
+}
+
+/// The net as the tests see it, read independently of the importer.
+struct NetView {
+  std::set<std::string> edges;                          // non-internal edge ids
+  std::set<std::pair<std::string, std::string>> links;  // edge-to-edge connections
+  std::vector<Polyline> lanes;                          // every lane, internal ones included
+  int roundabouts = 0;
+  std::string proj;
+};
+
+NetView read_net(const std::string& path) {
+  tinyxml2::XMLDocument doc;
+  EXPECT_EQ(doc.LoadFile(path.c_str()), tinyxml2::XML_SUCCESS) << path;
+  NetView v;
+  const auto* net = doc.FirstChildElement("net");
+  if (net == nullptr) return v;
+  if (const auto* loc = net->FirstChildElement("location")) {
+    v.proj = loc->Attribute("projParameter") ? loc->Attribute("projParameter") : "";
+  }
+  for (const auto* e = net->FirstChildElement("edge"); e; e = e->NextSiblingElement("edge")) {
+    if (e->Attribute("function") == nullptr) v.edges.insert(e->Attribute("id"));
+    for (const auto* l = e->FirstChildElement("lane"); l; l = l->NextSiblingElement("lane")) {
+      v.lanes.push_back(parse_shape(l->Attribute("shape")));
+    }
+  }
+  for (const auto* c = net->FirstChildElement("connection"); c;
+       c = c->NextSiblingElement("connection")) {
+    v.links.insert({c->Attribute("from"), c->Attribute("to")});
+  }
+  for (const auto* r = net->FirstChildElement("roundabout"); r;
+       r = r->NextSiblingElement("roundabout")) {
+    ++v.roundabouts;
+  }
+  return v;
+}
+
+void expect_route_connects(const NetView& net, const std::vector<std::string>& route) {
+  ASSERT_FALSE(route.empty());
+  for (const auto& e : route) EXPECT_TRUE(net.edges.count(e)) << "route edge " << e;
+  for (std::size_t i = 0; i + 1 < route.size(); ++i) {
+    EXPECT_TRUE(net.links.count({route[i], route[i + 1]}))
+        << "route edges " << route[i] << " -> " << route[i + 1] << " are not connected";
   }
 }
+
+std::vector<std::string> yaml_route(const YAML::Node& y) {
+  return y["route"]["edges"].as<std::vector<std::string>>();
+}
+
+template <typename F>
+std::string error_message(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected lidarad::InputError";
+  return {};
+}
+
+TEST_F(ImportersTest, OsmMonacoHasBothRoundaboutsAndAConnectedRoute) {
+  REQUIRE_SHARED_DATA();
+  const ImportResult r = import_osm(kOsm.string(), options_);
+  EXPECT_EQ(r.name, "monaco_place_darmes_roundabout");
+  // Passenger roads only, joined junctions and removed geometry nodes: fewer than the 133 edges
+  // of a plain import.
+  EXPECT_GE(r.num_edges, 30);
+  EXPECT_LE(r.num_edges, 133);
+  EXPECT_GE(r.num_junctions, 20);
+  EXPECT_LE(r.num_junctions, 110);
+  EXPECT_EQ(r.num_roundabouts, 2);
+  const NetView net = read_net(r.net_file);
+  EXPECT_EQ(net.roundabouts, 2);
+  EXPECT_EQ(static_cast<int>(net.edges.size()), r.num_edges);
+  expect_route_connects(net, r.route_edges);
+  EXPECT_GT(r.route_length_m, 500.0);
+  const YAML::Node y = YAML::LoadFile(r.scenario_file);
+  EXPECT_EQ(y["name"].as<std::string>(), r.name);
+  EXPECT_EQ(fs::path(r.scenario_file).parent_path() / y["map"]["net"].as<std::string>(),
+            fs::path(r.net_file));
+  EXPECT_EQ(yaml_route(y), r.route_edges);
+}
+
+TEST_F(ImportersTest, OsmUserRouteIsShortestPathAndBadEdgesAreRejected) {
+  REQUIRE_SHARED_DATA();
+  const ImportResult automatic = import_osm(kOsm.string(), options_);
+  ImportOptions o = options_;
+  o.from_edge = automatic.route_edges.front();
+  o.to_edge = automatic.route_edges.back();
+  const ImportResult user = import_osm(kOsm.string(), o);
+  EXPECT_EQ(user.route_edges, automatic.route_edges);  // the longest route is a shortest path
+  EXPECT_NEAR(user.route_length_m, automatic.route_length_m, 1e-6);
+
+  o.to_edge = "no_such_edge";
+  EXPECT_NE(error_message([&] { import_osm(kOsm.string(), o); }).find("no_such_edge"),
+            std::string::npos);
+  o.to_edge.clear();
+  EXPECT_THROW(import_osm(kOsm.string(), o), InputError);  // from without to
+}
+
+TEST_F(ImportersTest, OsmMissingAndBrokenFiles) {
+  const std::string missing = (dir_ / "missing.osm").string();
+  EXPECT_NE(error_message([&] { import_osm(missing, options_); }).find(missing),
+            std::string::npos);
+  const fs::path broken = dir_ / "broken.osm";
+  std::ofstream(broken) << "<?xml version=\"1.0\"?>\n<osm version=\"0.6\">\n<node id=\"1\" lat=";
+  try {
+    import_osm(broken.string(), options_);
+    FAIL() << "expected lidarad::BackendError";
+  } catch (const BackendError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("netconvert failed"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("Error:"), std::string::npos) << msg;  // netconvert's own message
+  }
+}
+
+TEST_F(ImportersTest, OpenDriveNewmarketImportsWithLocalCoordinates) {
+  REQUIRE_SHARED_DATA();
+  const ImportResult r = import_opendrive(kXodr.string(), options_);
+  EXPECT_GE(r.num_edges, 100);
+  EXPECT_LE(r.num_edges, 400);
+  EXPECT_GE(r.num_junctions, 30);
+  EXPECT_LE(r.num_junctions, 300);
+  const NetView net = read_net(r.net_file);
+  EXPECT_EQ(net.proj, "!");  // the file's (wrong) geoReference is not used
+  expect_route_connects(net, r.route_edges);
+  EXPECT_GT(r.route_length_m, 1000.0);
+  EXPECT_EQ(yaml_route(YAML::LoadFile(r.scenario_file)), r.route_edges);
+}
+
+TEST_F(ImportersTest, ScenarioNetWaymoBuildsNetTracksAndReplayScenario) {
+  REQUIRE_SHARED_DATA();
+  const auto results = import_scenarionet(kPkl.string(), options_);
+  ASSERT_EQ(results.size(), 1u);
+  const ImportResult& r = results[0];
+  EXPECT_GE(r.num_edges, 90);  // 107 lanes, 5 of them single points
+  EXPECT_LE(r.num_edges, 107);
+  EXPECT_GT(r.num_connections, 50);
+
+  const TrackLog log = load_track_log(r.tracks_file);
+  EXPECT_EQ(log.num_steps, 199);
+  EXPECT_NEAR(log.dt, 0.1, 1e-3);
+  EXPECT_EQ(log.sdc_id, "51");
+  EXPECT_EQ(log.tracks.size(), 45u);
+  EXPECT_TRUE(std::all_of(log.tracks.begin(), log.tracks.end(),
+                          [](const Track& t) { return t.type == "VEHICLE"; }));
+  const Track& sdc = log.sdc();
+  ASSERT_TRUE(sdc.valid[0]);
+  // With --offset.disable-normalization the net frame is the log's frame.
+  EXPECT_NEAR(sdc.x[0], 8312.637, 1e-3);
+  EXPECT_NEAR(sdc.y[0], 8904.899, 1e-3);
+  EXPECT_NEAR(sdc.heading[0], -1.6152, 1e-3);
+
+  // The SDC drives on the imported lanes: share of its valid positions within 3 m of a lane
+  // centre line (measured: 100 %, largest distance 0.19 m).
+  const NetView net = read_net(r.net_file);
+  int valid = 0, near = 0;
+  for (int k = 0; k < log.num_steps; ++k) {
+    if (!sdc.valid[k]) continue;
+    ++valid;
+    double d = std::numeric_limits<double>::infinity();
+    for (const auto& lane : net.lanes) d = std::min(d, distance_to(lane, sdc.x[k], sdc.y[k]));
+    near += d <= 3.0;
+  }
+  ASSERT_GT(valid, 0);
+  EXPECT_GE(static_cast<double>(near) / valid, 0.9) << near << " of " << valid;
+
+  expect_route_connects(net, r.route_edges);
+  const YAML::Node y = YAML::LoadFile(r.scenario_file);
+  EXPECT_EQ(yaml_route(y), r.route_edges);
+  EXPECT_EQ(fs::path(r.scenario_file).parent_path() / y["traffic"]["replay"].as<std::string>(),
+            fs::path(r.tracks_file));
+  EXPECT_FALSE(y["traffic"]["reactive"].as<bool>());
+  EXPECT_EQ(y["task"]["success"].as<std::string>(), "route_completion");
+  EXPECT_NEAR(y["task"]["success_route_completion"].as<double>(), 0.95, 1e-9);
+  EXPECT_EQ(y["task"]["out_of_road"].as<std::string>(), "lateral_from_path");
+  EXPECT_NEAR(y["task"]["max_lateral_dist"].as<double>(), 4.0, 1e-9);
+  EXPECT_EQ(y["task"]["horizon"].as<int>(), 199);
+  EXPECT_NEAR(y["ego"]["initial_speed"].as<double>(), std::hypot(sdc.vx[0], sdc.vy[0]), 1e-2);
+}
+
+TEST_F(ImportersTest, ScenarioNetUnconnectedUserRouteIsRejected) {
+  REQUIRE_SHARED_DATA();
+  const ImportResult r = import_scenarionet(kPkl.string(), options_)[0];
+  const NetView net = read_net(r.net_file);
+  std::set<std::string> with_successor;
+  for (const auto& [from, to] : net.links) with_successor.insert(from);
+  std::string dead_end;
+  for (const auto& e : net.edges) {
+    if (!with_successor.count(e)) dead_end = e;
+  }
+  ASSERT_FALSE(dead_end.empty());
+  const std::string other = *net.edges.begin() == dead_end ? *net.edges.rbegin() : *net.edges.begin();
+  ImportOptions o = options_;
+  o.from_edge = dead_end;
+  o.to_edge = other;
+  EXPECT_NE(error_message([&] { import_scenarionet(kPkl.string(), o); }).find("does not connect"),
+            std::string::npos);
+}
+
+TEST_F(ImportersTest, ScenarioNetTruncatedPickleNamesTheFile) {
+  REQUIRE_SHARED_DATA();
+  const fs::path cut = dir_ / "truncated.pkl";
+  {
+    std::ifstream in(kPkl, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  const std::string msg = error_message([&] { import_scenarionet(cut.string(), options_); });
+  EXPECT_NE(msg.find(cut.string()), std::string::npos) << msg;
+  EXPECT_NE(msg.find("corrupt or truncated pickle"), std::string::npos) << msg;
+}
+
+TEST_F(ImportersTest, ScenarioNetRejectsNonScenarioAndMissingEgo) {
+  REQUIRE_SHARED_DATA();
+  const fs::path no_keys = python_pickle(
+      "no_keys.pkl", "pickle.dump({'id': 'x', 'tracks': {}}, open(DST, 'wb'))");
+  std::string msg = error_message([&] { import_scenarionet(no_keys.string(), options_); });
+  EXPECT_NE(msg.find("missing keys length, metadata, map_features"), std::string::npos) << msg;
+
+  const fs::path no_sdc = python_pickle("no_sdc.pkl",
+                                        "d = pickle.load(open(SRC, 'rb'))\n"
+                                        "del d['metadata']['sdc_id']\n"
+                                        "pickle.dump(d, open(DST, 'wb'))");
+  msg = error_message([&] { import_scenarionet(no_sdc.string(), options_); });
+  EXPECT_NE(msg.find("no ego (sdc) track"), std::string::npos) << msg;
+
+  const fs::path bad_sdc = python_pickle("bad_sdc.pkl",
+                                         "d = pickle.load(open(SRC, 'rb'))\n"
+                                         "del d['tracks'][d['metadata']['sdc_id']]\n"
+                                         "pickle.dump(d, open(DST, 'wb'))");
+  msg = error_message([&] { import_scenarionet(bad_sdc.string(), options_); });
+  EXPECT_NE(msg.find("not a key of 'tracks'"), std::string::npos) << msg;
+
+  const std::string missing = (dir_ / "missing.pkl").string();
+  msg = error_message([&] { import_scenarionet(missing, options_); });
+  EXPECT_NE(msg.find(missing), std::string::npos) << msg;
+}
+
+TEST_F(ImportersTest, ScenarioNetMirroredLogIsLeftHandTraffic) {
+  REQUIRE_SHARED_DATA();
+  // x -> -x turns the right-hand Waymo scene into a left-hand one.
+  const fs::path mirrored = python_pickle(
+      "mirrored.pkl",
+      "d = pickle.load(open(SRC, 'rb'))\n"
+      "for f in d['map_features'].values():\n"
+      "    for k in ('polyline', 'polygon'):\n"
+      "        if k in f: f[k] = f[k] * np.array([-1.0] + [1.0] * (f[k].shape[1] - 1), "
+      "dtype=f[k].dtype)\n"
+      "    if 'width' in f: f['width'] = f['width'][:, ::-1].copy()\n"
+      "for t in d['tracks'].values():\n"
+      "    s = t['state']\n"
+      "    s['position'][:, 0] *= -1; s['velocity'][:, 0] *= -1\n"
+      "    s['heading'] = (np.pi - s['heading']).astype(s['heading'].dtype)\n"
+      "pickle.dump(d, open(DST, 'wb'))");
+  const ImportResult r = import_scenarionet(mirrored.string(), options_)[0];
+  EXPECT_TRUE(std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& n) {
+    return n.find("traffic side detected: left") != std::string::npos;
+  }));
+  const NetView net = read_net(r.net_file);
+  expect_route_connects(net, r.route_edges);
+  const TrackLog log = load_track_log(r.tracks_file);
+  EXPECT_NEAR(log.sdc().x[0], -8312.637, 1e-3);
+}
+
+TEST_F(ImportersTest, ScenarioNetWithoutLaneTopologyConnectsByGeometry) {
+  REQUIRE_SHARED_DATA();
+  const fs::path bare = python_pickle("no_topology.pkl",
+                                      "d = pickle.load(open(SRC, 'rb'))\n"
+                                      "for f in d['map_features'].values():\n"
+                                      "    f.pop('entry_lanes', None); f.pop('exit_lanes', None)\n"
+                                      "pickle.dump(d, open(DST, 'wb'))");
+  const ImportResult r = import_scenarionet(bare.string(), options_)[0];
+  EXPECT_TRUE(std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& n) {
+    return n.find("no lane topology") != std::string::npos;
+  }));
+  EXPECT_GT(r.num_connections, 50);
+  expect_route_connects(read_net(r.net_file), r.route_edges);
+  EXPECT_GE(r.route_edges.size(), 2u);  // the SDC's lane and its successor, found by geometry
+}
+
+TEST_F(ImportersTest, ScenarioNetDatasetFolderImportsEachScenario) {
+  REQUIRE_SHARED_DATA();
+  const fs::path dataset = dir_ / "dataset";
+  fs::create_directories(dataset / "part0");
+  fs::create_symlink(kPkl, dataset / "part0" / kPkl.filename());
+  python_pickle("dataset/dataset_summary.pkl",
+                "pickle.dump({'" + kPkl.filename().string() + "': {'id': 'x'}}, open(DST, 'wb'))");
+  python_pickle("dataset/dataset_mapping.pkl",
+                "pickle.dump({'" + kPkl.filename().string() + "': 'part0'}, open(DST, 'wb'))");
+  ImportOptions o = options_;
+  o.name = "overpass";
+  const auto results = import_scenarionet(dataset.string(), o);
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_EQ(results[0].name, "overpass_sd_waymo_v1_2_eb4b91b10ca94ff2");
+  EXPECT_TRUE(fs::is_regular_file(results[0].scenario_file));
+  EXPECT_EQ(load_track_log(results[0].tracks_file).tracks.size(), 45u);
+
+  const fs::path empty = dir_ / "empty";
+  fs::create_directories(empty);
+  EXPECT_NE(error_message([&] { import_scenarionet(empty.string(), o); }).find("no scenario pickles"),
+            std::string::npos);
+}
+
+TEST_F(ImportersTest, LoadTrackLogRejectsBadFiles) {
+  const std::string missing = (dir_ / "none.json").string();
+  EXPECT_NE(error_message([&] { load_track_log(missing); }).find(missing), std::string::npos);
+  const fs::path short_track = dir_ / "short.json";
+  std::ofstream(short_track)
+      << R"({"dt": 0.1, "num_steps": 2, "sdc_id": "1", "tracks": [{"id": "1", "type": "VEHICLE",
+      "length": 4.5, "width": 2.0, "valid": [true], "x": [0], "y": [0], "heading": [0],
+      "vx": [0], "vy": [0]}]})";
+  EXPECT_NE(error_message([&] { load_track_log(short_track.string()); }).find("num_steps = 2"),
+            std::string::npos);
+  const fs::path no_sdc = dir_ / "no_sdc.json";
+  std::ofstream(no_sdc) << R"({"dt": 0.1, "num_steps": 0, "sdc_id": "7", "tracks": []})";
+  EXPECT_NE(error_message([&] { load_track_log(no_sdc.string()); }).find("sdc_id '7'"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace lidarad::networks
