@@ -173,6 +173,10 @@ void check_common_options(const ImportOptions& o) {
   if (!(o.default_lane_width_m >= 1.0 && o.default_lane_width_m <= 10.0)) {
     throw InputError("ImportOptions.default_lane_width_m: expected a width in [1, 10] m");
   }
+  if (!(o.junction_half_size_m <= 10.0)) {
+    throw InputError("ImportOptions.junction_half_size_m: expected <= 10 m (<= 0: netconvert's "
+                     "own junction shapes)");
+  }
   if (!(o.max_lateral_dist_m > 0.0)) {
     throw InputError("ImportOptions.max_lateral_dist_m: expected > 0 m");
   }
@@ -927,7 +931,18 @@ ImportResult import_one_scenario(const std::string& file, const std::string& nam
     node_id[root] = id;
     const Vec2 p = (1.0 / sc.second) * sc.first;
     nodes_xml << "  <node id=\"n" << id << "\" x=\"" << fmt(p.x, 3) << "\" y=\"" << fmt(p.y, 3)
-              << "\"/>\n";
+              << "\"";
+    if (o.junction_half_size_m > 0.0) {
+      const double h = o.junction_half_size_m;
+      nodes_xml << " shape=\"";
+      const double corners[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+      for (int c = 0; c < 4; ++c) {
+        nodes_xml << (c ? " " : "") << fmt(p.x + corners[c][0], 3) << ","
+                  << fmt(p.y + corners[c][1], 3);
+      }
+      nodes_xml << "\"";
+    }
+    nodes_xml << "/>\n";
   }
   nodes_xml << "</nodes>\n";
   std::vector<bool> kept(lanes.size(), true);

@@ -41,6 +41,11 @@ struct ImportOptions {
   double spawn_position_m = 5.0;
   /// ScenarioNet: lane width used when neither the data nor neighbours / road edges give one, m.
   double default_lane_width_m = 3.5;
+  /// ScenarioNet: every node gets a square junction shape of this half size, m, so netconvert
+  /// cuts lane ends back by about this much and the lanes keep the log's geometry. <= 0:
+  /// netconvert computes junction shapes itself (on the Waymo file it then cuts lanes that diverge
+  /// at a shallow angle by up to 38 m).
+  double junction_half_size_m = 1.0;
   /// ScenarioNet: traffic side of the log (kAuto: detected, see docs/importers.md).
   TrafficSide traffic_side = TrafficSide::kAuto;
   /// ScenarioNet: `traffic.reactive` written to the YAML (false: kinematic replay).
@@ -88,8 +93,8 @@ ImportResult import_osm(const std::string& osm_file, const ImportOptions& option
 ImportResult import_opendrive(const std::string& xodr_file, const ImportOptions& options);
 
 /// Imports ScenarioNet scenarios: one scenario pickle, or a folder (dataset_summary.pkl plus
-/// scenario pickles, or any folder of *.pkl) whose scenarios are imported one by one, in the
-/// summary's (or file name) order. Per scenario it writes a net built from the lane centre lines,
+/// scenario pickles, or any folder of *.pkl) whose scenarios are imported one by one, sorted by
+/// file name. Per scenario it writes a net built from the lane centre lines,
 /// the tracks JSON and the replay scenario YAML. Throws lidarad::InputError for a missing file, a
 /// corrupt/truncated pickle, a pickle that is not a scenario, a log without ego (sdc) track or
 /// without usable lanes, or an unconnected user route; lidarad::BackendError when netconvert or
