@@ -49,14 +49,34 @@ def fail(path, what):
     sys.exit(2)
 
 
+class PlainUnpickler(pickle.Unpickler):
+    """Unpickles ScenarioNet files without MetaDrive: MetaDrive's ScenarioDescription (a dict
+    subclass some versions pickle) loads as a plain dict, and numpy 2's numpy._core module paths
+    map to numpy 1's numpy.core."""
+
+    def find_class(self, module, name):
+        if module.startswith("numpy._core"):
+            module = "numpy.core" + module[len("numpy._core"):]
+        try:
+            return super().find_class(module, name)
+        except (ImportError, AttributeError):
+            if module.split(".")[0] in ("metadrive", "scenarionet") and name == "ScenarioDescription":
+                return dict
+            raise ReaderError("the pickle needs the Python class %s.%s, which is not available "
+                              "(expected a ScenarioNet scenario of dicts and numpy arrays)"
+                              % (module, name))
+
+
 def load_pickle(path):
     if not os.path.isfile(path):
         raise ReaderError("no such file")
     try:
         with open(path, "rb") as f:
-            return pickle.load(f)
+            return PlainUnpickler(f).load()
+    except ReaderError:
+        raise
     except (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError,
-            IndexError, KeyError, ImportError, MemoryError) as e:
+            IndexError, KeyError, ImportError, MemoryError, OverflowError) as e:
         raise ReaderError("corrupt or truncated pickle (%s: %s)" % (type(e).__name__, e))
 
 
@@ -128,6 +148,15 @@ def lane_width(feature, polyline, lanes_xy, road_edges_xy, default_width):
         elif w.ndim <= 1 and w.size >= 1 and np.isfinite(w).all() and float(np.median(w)) > 0:
             return float(np.clip(np.median(w), MIN_LANE_WIDTH, MAX_LANE_WIDTH)), "data"
     samples = sample_points(polyline, 2.0) if len(polyline) > 1 else polyline
+    polygon = feature.get("polygon")
+    if polygon is not None and len(polygon) >= 3 and len(samples) >= 3:
+        ring = np.asarray(polygon, dtype=np.float64)[:, :2]
+        ring = np.concatenate([ring, ring[:1]])
+        k = max(1, len(samples) // 10)  # skip the ends, which lie next to the polygon's end caps
+        inner = samples[k:len(samples) - k] if len(samples) > 2 * k else samples
+        d = point_polyline_distances(inner, ring)
+        if np.isfinite(d).all() and float(np.median(d)) > 0.5:
+            return float(np.clip(2.0 * np.median(d), MIN_LANE_WIDTH, MAX_LANE_WIDTH)), "polygon"
     dists = []
     for nid in neighbour_ids(feature.get("left_neighbor")) + neighbour_ids(feature.get("right_neighbor")):
         other = lanes_xy.get(nid)
@@ -138,7 +167,11 @@ def lane_width(feature, polyline, lanes_xy, road_edges_xy, default_width):
     if dists:
         return float(np.clip(min(dists), MIN_LANE_WIDTH, MAX_LANE_WIDTH)), "neighbours"
     half = []
+    lo = samples.min(axis=0) - MAX_EDGE_DISTANCE
+    hi = samples.max(axis=0) + MAX_EDGE_DISTANCE
     for edge in road_edges_xy:
+        if (edge.max(axis=0) < lo).any() or (edge.min(axis=0) > hi).any():
+            continue  # bounding boxes apart: farther than MAX_EDGE_DISTANCE
         d = point_polyline_distances(samples, edge)
         near = d[d <= MAX_EDGE_DISTANCE]
         if len(near) >= max(1, len(d) // 2):

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -102,6 +103,7 @@ double distance_to(const Polyline& l, double x, double y) {
 /// The net as the tests see it, read independently of the importer.
 struct NetView {
   std::set<std::string> edges;                          // non-internal edge ids
+  std::map<std::string, double> widths;                 // lane 0 width of each edge, m
   std::set<std::pair<std::string, std::string>> links;  // edge-to-edge connections
   std::vector<Polyline> lanes;                          // every lane, internal ones included
   int roundabouts = 0;
@@ -118,7 +120,12 @@ NetView read_net(const std::string& path) {
     v.proj = loc->Attribute("projParameter") ? loc->Attribute("projParameter") : "";
   }
   for (const auto* e = net->FirstChildElement("edge"); e; e = e->NextSiblingElement("edge")) {
-    if (e->Attribute("function") == nullptr) v.edges.insert(e->Attribute("id"));
+    if (e->Attribute("function") == nullptr) {
+      v.edges.insert(e->Attribute("id"));
+      if (const auto* l = e->FirstChildElement("lane")) {
+        v.widths[e->Attribute("id")] = l->DoubleAttribute("width", 3.2);
+      }
+    }
     for (const auto* l = e->FirstChildElement("lane"); l; l = l->NextSiblingElement("lane")) {
       v.lanes.push_back(parse_shape(l->Attribute("shape")));
     }
@@ -337,6 +344,35 @@ TEST_F(ImportersTest, ScenarioNetRejectsNonScenarioAndMissingEgo) {
   EXPECT_NE(msg.find(missing), std::string::npos) << msg;
 }
 
+TEST_F(ImportersTest, ScenarioNetPickleOfMetaDriveClassesLoadsWithoutMetaDrive) {
+  REQUIRE_SHARED_DATA();
+  // Some ScenarioNet versions pickle MetaDrive's ScenarioDescription (a dict subclass).
+  const std::string fake_module =
+      "import sys, types\n"
+      "for m in ('metadrive', 'metadrive.scenario', 'metadrive.scenario.scenario_description'):\n"
+      "    sys.modules[m] = types.ModuleType(m)\n"
+      "class ScenarioDescription(dict): pass\n"
+      "ScenarioDescription.__module__ = 'metadrive.scenario.scenario_description'\n"
+      "sys.modules['metadrive.scenario.scenario_description'].ScenarioDescription = "
+      "ScenarioDescription\n";
+  const fs::path sd = python_pickle("scenario_description.pkl",
+                                    fake_module +
+                                        "d = ScenarioDescription(pickle.load(open(SRC, 'rb')))\n"
+                                        "pickle.dump(d, open(DST, 'wb'))");
+  ImportOptions o = options_;
+  o.name = "scenario_description";
+  EXPECT_EQ(load_track_log(import_scenarionet(sd.string(), o)[0].tracks_file).tracks.size(), 45u);
+
+  const fs::path other = python_pickle("other_class.pkl",
+                                       fake_module +
+                                           "class Other(dict): pass\n"
+                                           "Other.__module__ = ScenarioDescription.__module__\n"
+                                           "sys.modules[Other.__module__].Other = Other\n"
+                                           "pickle.dump(Other(), open(DST, 'wb'))");
+  const std::string msg = error_message([&] { import_scenarionet(other.string(), o); });
+  EXPECT_NE(msg.find("metadrive.scenario.scenario_description.Other"), std::string::npos) << msg;
+}
+
 TEST_F(ImportersTest, ScenarioNetMirroredLogIsLeftHandTraffic) {
   REQUIRE_SHARED_DATA();
   // x -> -x turns the right-hand Waymo scene into a left-hand one.
@@ -377,6 +413,35 @@ TEST_F(ImportersTest, ScenarioNetWithoutLaneTopologyConnectsByGeometry) {
   EXPECT_GT(r.num_connections, 50);
   expect_route_connects(read_net(r.net_file), r.route_edges);
   EXPECT_GE(r.route_edges.size(), 2u);  // the SDC's lane and its successor, found by geometry
+}
+
+TEST_F(ImportersTest, ScenarioNetWithoutWidthsEstimatesThemFromNeighbours) {
+  REQUIRE_SHARED_DATA();
+  const NetView with = read_net(import_scenarionet(kPkl.string(), options_)[0].net_file);
+  const fs::path bare = python_pickle("no_width.pkl",
+                                      "d = pickle.load(open(SRC, 'rb'))\n"
+                                      "for f in d['map_features'].values(): f.pop('width', None)\n"
+                                      "pickle.dump(d, open(DST, 'wb'))");
+  ImportOptions o = options_;
+  o.name = "no_width";
+  o.default_lane_width_m = 3.0;
+  const NetView without = read_net(import_scenarionet(bare.string(), o)[0].net_file);
+  ASSERT_EQ(with.widths.size(), without.widths.size());
+  std::vector<double> diff;
+  int defaults = 0;
+  for (const auto& [id, w] : without.widths) {
+    if (std::fabs(w - 3.0) < 1e-9) {
+      ++defaults;
+    } else {
+      diff.push_back(std::fabs(w - with.widths.at(id)));
+    }
+  }
+  // Measured: 85 lanes estimated (80 from neighbours, 5 from road edges), median |error| 0.21 m
+  // against the data's own widths; 17 lanes keep the default.
+  ASSERT_GT(diff.size(), with.widths.size() / 2);
+  std::nth_element(diff.begin(), diff.begin() + diff.size() / 2, diff.end());
+  EXPECT_LT(diff[diff.size() / 2], 0.5);
+  EXPECT_LT(defaults, static_cast<int>(with.widths.size()) / 2);
 }
 
 TEST_F(ImportersTest, ScenarioNetDatasetFolderImportsEachScenario) {
