@@ -444,7 +444,8 @@ Net parse_net(const std::string& path) {
        r = r->NextSiblingElement("roundabout")) {
     ++net.num_roundabouts;
   }
-  for (const auto* t = root->FirstChildElement("tlLogic"); t; t = t->NextSiblingElement("tlLogic")) {
+  for (const auto* t = root->FirstChildElement("tlLogic"); t;
+       t = t->NextSiblingElement("tlLogic")) {
     ++net.num_traffic_lights;
   }
   for (const auto* c = root->FirstChildElement("connection"); c;
@@ -717,9 +718,10 @@ std::string sumo_id(const std::string& raw) {
 /// Runs the reader; returns its parsed JSON. Reader input errors (exit 2) become InputError.
 Json run_reader(const std::vector<std::string>& reader_args, const ImportOptions& o,
                 const fs::path& out_json, const fs::path& log, const std::string& input) {
-  const std::string script = o.reader_script.empty()
-                                 ? std::string(LIDARAD_SOURCE_DIR) + "/networks/scenarionet_reader.py"
-                                 : o.reader_script;
+  const std::string script =
+      o.reader_script.empty()
+          ? std::string(LIDARAD_SOURCE_DIR) + "/networks/scenarionet_reader.py"
+          : o.reader_script;
   std::vector<std::string> argv{o.python, script};
   argv.insert(argv.end(), reader_args.begin(), reader_args.end());
   const ProcessResult r = run_process(argv, log);
@@ -769,7 +771,8 @@ std::vector<int> candidate_edges(const Net& net, const SdcPose& pose, double max
 
 /// The route that best follows the SDC: among routes (shortest paths) from an edge near its first
 /// valid pose to an edge near its last, the one covering most logged positions within 3 m.
-Route sdc_route(const Net& net, const std::vector<SdcPose>& poses, std::vector<std::string>& notes) {
+Route sdc_route(const Net& net, const std::vector<SdcPose>& poses,
+                std::vector<std::string>& notes) {
   constexpr double kNear = 5.0;   // m, candidate edge search radius
   constexpr double kCover = 3.0;  // m, a logged position is covered within this distance
   std::vector<int> starts, ends;

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
@@ -75,6 +76,42 @@ class ImportersTest : public ::testing::Test {
   fs::path dir_;
   ImportOptions options_;
 };
+
+/// Imports with default options that several tests read (never modify), done once per process
+/// into a folder removed at the end.
+class SharedImports : public ::testing::Environment {
+ public:
+  static const ImportResult& osm() {
+    return get(osm_, [] { return import_osm(kOsm.string(), options()); });
+  }
+  static const ImportResult& waymo() {
+    return get(waymo_, [] { return import_scenarionet(kPkl.string(), options()).at(0); });
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir(), ec);
+  }
+
+ private:
+  static fs::path dir() {
+    return fs::temp_directory_path() / ("lidarad_importers_shared_" + std::to_string(::getpid()));
+  }
+  static ImportOptions options() {
+    ImportOptions o;
+    o.out_dir = dir().string();
+    return o;
+  }
+  template <typename F>
+  static const ImportResult& get(std::unique_ptr<ImportResult>& slot, F&& make) {
+    if (!slot) slot = std::make_unique<ImportResult>(make());
+    return *slot;
+  }
+  static inline std::unique_ptr<ImportResult> osm_;
+  static inline std::unique_ptr<ImportResult> waymo_;
+};
+
+[[maybe_unused]] ::testing::Environment* const kSharedImports =
+    ::testing::AddGlobalTestEnvironment(new SharedImports);
 
 using Polyline = std::vector<std::pair<double, double>>;
 
@@ -167,7 +204,7 @@ std::string error_message(F&& f) {
 
 TEST_F(ImportersTest, OsmMonacoHasBothRoundaboutsAndAConnectedRoute) {
   REQUIRE_SHARED_DATA();
-  const ImportResult r = import_osm(kOsm.string(), options_);
+  const ImportResult& r = SharedImports::osm();
   EXPECT_EQ(r.name, "monaco_place_darmes_roundabout");
   // Passenger roads only, joined junctions and removed geometry nodes: fewer than the 133 edges
   // of a plain import.
@@ -190,7 +227,7 @@ TEST_F(ImportersTest, OsmMonacoHasBothRoundaboutsAndAConnectedRoute) {
 
 TEST_F(ImportersTest, OsmUserRouteIsShortestPathAndBadEdgesAreRejected) {
   REQUIRE_SHARED_DATA();
-  const ImportResult automatic = import_osm(kOsm.string(), options_);
+  const ImportResult& automatic = SharedImports::osm();
   ImportOptions o = options_;
   o.from_edge = automatic.route_edges.front();
   o.to_edge = automatic.route_edges.back();
@@ -237,9 +274,7 @@ TEST_F(ImportersTest, OpenDriveNewmarketImportsWithLocalCoordinates) {
 
 TEST_F(ImportersTest, ScenarioNetWaymoBuildsNetTracksAndReplayScenario) {
   REQUIRE_SHARED_DATA();
-  const auto results = import_scenarionet(kPkl.string(), options_);
-  ASSERT_EQ(results.size(), 1u);
-  const ImportResult& r = results[0];
+  const ImportResult& r = SharedImports::waymo();
   EXPECT_GE(r.num_edges, 90);  // 107 lanes, 5 of them single points
   EXPECT_LE(r.num_edges, 107);
   EXPECT_GT(r.num_connections, 50);
@@ -288,7 +323,7 @@ TEST_F(ImportersTest, ScenarioNetWaymoBuildsNetTracksAndReplayScenario) {
 
 TEST_F(ImportersTest, ScenarioNetUnconnectedUserRouteIsRejected) {
   REQUIRE_SHARED_DATA();
-  const ImportResult r = import_scenarionet(kPkl.string(), options_)[0];
+  const ImportResult& r = SharedImports::waymo();
   const NetView net = read_net(r.net_file);
   std::set<std::string> with_successor;
   for (const auto& [from, to] : net.links) with_successor.insert(from);
@@ -297,7 +332,8 @@ TEST_F(ImportersTest, ScenarioNetUnconnectedUserRouteIsRejected) {
     if (!with_successor.count(e)) dead_end = e;
   }
   ASSERT_FALSE(dead_end.empty());
-  const std::string other = *net.edges.begin() == dead_end ? *net.edges.rbegin() : *net.edges.begin();
+  const std::string other =
+      *net.edges.begin() == dead_end ? *net.edges.rbegin() : *net.edges.begin();
   ImportOptions o = options_;
   o.from_edge = dead_end;
   o.to_edge = other;
@@ -417,7 +453,7 @@ TEST_F(ImportersTest, ScenarioNetWithoutLaneTopologyConnectsByGeometry) {
 
 TEST_F(ImportersTest, ScenarioNetWithoutWidthsEstimatesThemFromNeighbours) {
   REQUIRE_SHARED_DATA();
-  const NetView with = read_net(import_scenarionet(kPkl.string(), options_)[0].net_file);
+  const NetView with = read_net(SharedImports::waymo().net_file);
   const fs::path bare = python_pickle("no_width.pkl",
                                       "d = pickle.load(open(SRC, 'rb'))\n"
                                       "for f in d['map_features'].values(): f.pop('width', None)\n"
@@ -461,10 +497,17 @@ TEST_F(ImportersTest, ScenarioNetDatasetFolderImportsEachScenario) {
   EXPECT_TRUE(fs::is_regular_file(results[0].scenario_file));
   EXPECT_EQ(load_track_log(results[0].tracks_file).tracks.size(), 45u);
 
+  const fs::path plain = dir_ / "plain";  // a folder of scenario pickles, no summary
+  fs::create_directories(plain);
+  fs::create_symlink(kPkl, plain / "b.pkl");
+  const auto plain_results = import_scenarionet(plain.string(), options_);
+  ASSERT_EQ(plain_results.size(), 1u);
+  EXPECT_EQ(plain_results[0].name, "b");
+
   const fs::path empty = dir_ / "empty";
   fs::create_directories(empty);
-  EXPECT_NE(error_message([&] { import_scenarionet(empty.string(), o); }).find("no scenario pickles"),
-            std::string::npos);
+  const std::string msg = error_message([&] { import_scenarionet(empty.string(), o); });
+  EXPECT_NE(msg.find("no scenario pickles"), std::string::npos) << msg;
 }
 
 TEST_F(ImportersTest, LoadTrackLogRejectsBadFiles) {
