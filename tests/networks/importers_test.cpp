@@ -187,6 +187,28 @@ void expect_route_connects(const NetView& net, const std::vector<std::string>& r
   }
 }
 
+/// Drives one car along the route in SUMO (LIDARAD_SUMO_BINARY) and returns its tripinfo
+/// routeLength (m), or -1 when it did not arrive.
+double sumo_route_length(const std::string& net_file, const std::vector<std::string>& route,
+                         const fs::path& dir) {
+  const fs::path rou = dir / "check.rou.xml";
+  const fs::path trip = dir / "check.tripinfo.xml";
+  std::string edges;
+  for (const auto& e : route) edges += (edges.empty() ? "" : " ") + e;
+  std::ofstream(rou) << "<routes><vehicle id=\"car\" depart=\"0\"><route edges=\"" << edges
+                     << "\"/></vehicle></routes>\n";
+  const std::string cmd = std::string(LIDARAD_SUMO_BINARY) + " --xml-validation never -n " +
+                          net_file + " -r " + rou.string() + " --tripinfo-output " +
+                          trip.string() + " --end 3600 --no-step-log > " +
+                          (dir / "sumo.log").string() + " 2>&1";
+  if (std::system(cmd.c_str()) != 0) return -1.0;
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(trip.string().c_str()) != tinyxml2::XML_SUCCESS) return -1.0;
+  const auto* info = doc.FirstChildElement("tripinfos");
+  info = info ? info->FirstChildElement("tripinfo") : nullptr;
+  return info ? info->DoubleAttribute("routeLength", -1.0) : -1.0;
+}
+
 std::vector<std::string> yaml_route(const YAML::Node& y) {
   return y["route"]["edges"].as<std::vector<std::string>>();
 }
@@ -218,6 +240,9 @@ TEST_F(ImportersTest, OsmMonacoHasBothRoundaboutsAndAConnectedRoute) {
   EXPECT_EQ(static_cast<int>(net.edges.size()), r.num_edges);
   expect_route_connects(net, r.route_edges);
   EXPECT_GT(r.route_length_m, 500.0);
+  // SUMO drives it to the end (its routeLength counts junction lanes slightly differently).
+  EXPECT_NEAR(sumo_route_length(r.net_file, r.route_edges, dir_), r.route_length_m,
+              0.05 * r.route_length_m);
   const YAML::Node y = YAML::LoadFile(r.scenario_file);
   EXPECT_EQ(y["name"].as<std::string>(), r.name);
   EXPECT_EQ(fs::path(r.scenario_file).parent_path() / y["map"]["net"].as<std::string>(),
@@ -269,6 +294,8 @@ TEST_F(ImportersTest, OpenDriveNewmarketImportsWithLocalCoordinates) {
   EXPECT_EQ(net.proj, "!");  // the file's (wrong) geoReference is not used
   expect_route_connects(net, r.route_edges);
   EXPECT_GT(r.route_length_m, 1000.0);
+  EXPECT_NEAR(sumo_route_length(r.net_file, r.route_edges, dir_), r.route_length_m,
+              0.05 * r.route_length_m);
   EXPECT_EQ(yaml_route(YAML::LoadFile(r.scenario_file)), r.route_edges);
 }
 
@@ -308,6 +335,8 @@ TEST_F(ImportersTest, ScenarioNetWaymoBuildsNetTracksAndReplayScenario) {
   EXPECT_GE(static_cast<double>(near) / valid, 0.9) << near << " of " << valid;
 
   expect_route_connects(net, r.route_edges);
+  EXPECT_NEAR(sumo_route_length(r.net_file, r.route_edges, dir_), r.route_length_m,
+              0.05 * r.route_length_m);
   const YAML::Node y = YAML::LoadFile(r.scenario_file);
   EXPECT_EQ(yaml_route(y), r.route_edges);
   EXPECT_EQ(fs::path(r.scenario_file).parent_path() / y["traffic"]["replay"].as<std::string>(),
