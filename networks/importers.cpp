@@ -185,6 +185,15 @@ void check_common_options(const ImportOptions& o) {
   }
 }
 
+void make_out_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    throw InputError(at_location(dir, 0, "ImportOptions.out_dir: cannot create the output folder" +
+                                             (ec ? " (" + ec.message() + ")" : std::string())));
+  }
+}
+
 std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream ss;
@@ -632,7 +641,7 @@ ImportResult import_with_netconvert(const std::string& input, const std::string&
   check_input_file(input, kind);
   const std::string name = o.name.empty() ? sanitize_name(fs::path(input).stem().string()) : o.name;
   check_name(name);
-  fs::create_directories(o.out_dir);
+  make_out_dir(o.out_dir);
   WorkDir work(o, name);
   ImportResult r;
   r.name = name;
@@ -821,7 +830,7 @@ ImportResult import_one_scenario(const std::string& file, const std::string& nam
   const auto t0 = std::chrono::steady_clock::now();
   check_input_file(file, "ScenarioNet scenario");
   check_name(name);
-  fs::create_directories(o.out_dir);
+  make_out_dir(o.out_dir);
   WorkDir work(o, name);
   const fs::path dump = work.path() / "scenario.json";
   Json d;
@@ -1123,7 +1132,7 @@ std::vector<ImportResult> import_scenarionet(const std::string& dir_or_file,
   std::error_code ec;
   if (fs::is_directory(dir_or_file, ec)) {
     if (!options.name.empty()) check_name(options.name);
-    fs::create_directories(options.out_dir);
+    make_out_dir(options.out_dir);
     std::vector<std::string> files;
     {
       WorkDir work(options, options.name.empty() ? "dataset" : options.name);
