@@ -475,8 +475,18 @@ TEST_F(ImportersTest, ScenarioNetWithoutLaneTopologyConnectsByGeometry) {
   EXPECT_TRUE(std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& n) {
     return n.find("no lane topology") != std::string::npos;
   }));
-  EXPECT_GT(r.num_connections, 50);
-  expect_route_connects(read_net(r.net_file), r.route_edges);
+  // On this file the geometric rule finds exactly the log's 89 lane links.
+  auto lane_links = [](const NetView& v) {
+    std::set<std::pair<std::string, std::string>> out;
+    for (const auto& l : v.links) {
+      if (l.first[0] != ':') out.insert(l);
+    }
+    return out;
+  };
+  const NetView net = read_net(r.net_file);
+  EXPECT_EQ(lane_links(net), lane_links(read_net(SharedImports::waymo().net_file)));
+  EXPECT_EQ(r.num_connections, SharedImports::waymo().num_connections);
+  expect_route_connects(net, r.route_edges);
   EXPECT_GE(r.route_edges.size(), 2u);  // the SDC's lane and its successor, found by geometry
 }
 
