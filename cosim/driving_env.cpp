@@ -99,9 +99,19 @@ std::vector<float> DrivingEnv::reset(uint64_t seed) {
   ego_ = std::make_unique<EgoVehicle>(params);
   // ODE's QuickStep shuffles constraints with a process-global RNG: seed it per episode
   dRandSetSeed(static_cast<unsigned long>(seed));
-  const Eigen::Vector2d p = sc.map->point_at(spawn_lane, sc.spec.spawn_position);
-  const Pose2 pose{p.x(), p.y(), sc.map->heading_at(spawn_lane, sc.spec.spawn_position)};
-  ego_->reset(pose, sc.spec.initial_speed);
+  Eigen::Vector2d p = sc.map->point_at(spawn_lane, sc.spec.spawn_position);
+  Pose2 pose{p.x(), p.y(), sc.map->heading_at(spawn_lane, sc.spec.spawn_position)};
+  double speed0 = sc.spec.initial_speed;
+  if (sc.log) {
+    // replay scenarios: the ego starts at the logged SDC's first valid pose and speed
+    const Track& sdc = sc.log->sdc();
+    size_t k0 = 0;
+    while (k0 + 1 < sdc.valid.size() && !sdc.valid[k0]) ++k0;
+    p = Eigen::Vector2d(sdc.x[k0], sdc.y[k0]);
+    pose = Pose2{p.x(), p.y(), sdc.heading[k0]};
+    speed0 = std::hypot(sdc.vx[k0], sdc.vy[k0]);
+  }
+  ego_->reset(pose, speed0);
 
   std::vector<std::string> ids;
   for (int e : route_edges) ids.push_back(sc.map->edge(e).id);
@@ -110,9 +120,19 @@ std::vector<float> DrivingEnv::reset(uint64_t seed) {
                     std::min(sc.spec.spawn_position + 0.5 * params.chassis_length, sc.map->edge_length(route_edges.front())),
                     sc.spec.initial_speed);
   insert_initial_traffic();
+  replay_handle_.clear();
+  replay_skip_.clear();
+  kinematic_.clear();
+  replay_frame_ = 0;
   // two SUMO steps: the first inserts everybody, the second reports the ego's surroundings
   backend_->step();
   backend_->move_ego(ego_->pose(), ego_->forward_speed(), params.chassis_length);
+  if (sc.log) {
+    replay_handle_.assign(sc.log->tracks.size(), -1);
+    replay_skip_.assign(sc.log->tracks.size(), 0);
+    replay_type_added_.assign(sc.log->tracks.size(), 0);
+    update_replay(0);
+  }
   backend_->step();
 
   route_.reset(p);
@@ -219,6 +239,7 @@ StepResult DrivingEnv::step(const Action& action) {
   // SUMO: the ego is placed first, so the traffic reacts to where it is now
   const Pose2 pose = ego_->pose();
   backend_->move_ego(pose, std::max(0.0, ego_->forward_speed()), ego_->params().chassis_length);
+  if (scenario_->log) update_replay(steps_);
   backend_->step();
   respawn_traffic(backend_->arrived_last_step());
   const auto t2 = Clock::now();
@@ -240,7 +261,7 @@ StepResult DrivingEnv::step(const Action& action) {
   observe(&out.obs);
   const auto t3 = Clock::now();
   evaluate_termination(&out.info);
-  out.info.route_completion = route_.route_completion();
+  out.info.route_completion = scenario_->log ? reference_completion(now) : route_.route_completion();
   out.reward = out.info.dense_reward;
   if (out.info.success) {
     out.reward = rw.success;
@@ -283,7 +304,8 @@ void DrivingEnv::evaluate_termination(StepInfo* info) {
       info->success = lc.s > L - kSuccessBand && lc.s < L + kSuccessBand && lc.lateral >= (0.5 - n) * w && lc.lateral <= 0.5 * w;
     }
   } else {
-    info->success = route_.route_completion() > sc.spec.success_route_completion;
+    const double rc = sc.log ? reference_completion(c) : route_.route_completion();
+    info->success = rc > sc.spec.success_route_completion;
   }
   // out of road
   if (sc.spec.out_of_road == OutOfRoadRule::kRoadSurface) {
@@ -311,6 +333,10 @@ void DrivingEnv::evaluate_termination(StepInfo* info) {
       }
     }
     info->out_of_road = off;
+  } else if (sc.log) {
+    // ScenarioEnv: farther than max_lateral_dist from the logged ego path, or behind its start
+    const LaneCoord lc = project_polyline(sc.reference_path, sc.reference_cum_s, c);
+    info->out_of_road = std::abs(lc.lateral) > sc.spec.max_lateral_dist || reference_completion(c) < -0.1;
   } else {
     const int ref = route_.segment(route_.current_segment()).lanes.front();
     info->out_of_road = std::abs(map.project(ref, c).lateral) > sc.spec.max_lateral_dist || route_.route_completion() < -0.1;
@@ -328,7 +354,14 @@ void DrivingEnv::observe(std::vector<float>* obs) {
   state_.ego_pose = ego_->pose();
   state_.ego_speed = ego_->forward_speed();
   state_.ego_box = ego_->footprint();
-  state_.vehicles = backend_->nearby_vehicles();
+  if (scenario_->log) {
+    state_.vehicles.clear();
+    for (const auto& v : backend_->nearby_vehicles())
+      if (!kinematic_.count(v.handle)) state_.vehicles.push_back(v);
+    append_log_vehicles(&state_.vehicles);
+  } else {
+    state_.vehicles = backend_->nearby_vehicles();
+  }
   obs->assign(static_cast<size_t>(spec_.dim()), 0.0f);
   float* o = obs->data();
   const Pose2& pose = state_.ego_pose;
@@ -377,6 +410,126 @@ void DrivingEnv::observe(std::vector<float>* obs) {
   boxes_.clear();
   for (const auto& v : state_.vehicles) boxes_.push_back(v.box);
   lidar_.scan(pose, boxes_, &rng_, o + ObservationSpec::kEgoDim + ObservationSpec::kNavigationDim);
+}
+
+double DrivingEnv::reference_completion(const Eigen::Vector2d& p) const {
+  const Scenario& sc = *scenario_;
+  const double total = sc.reference_cum_s.back();
+  if (total < 2.0) return 1.0;  // ScenarioEnv: a reference shorter than 2 m is complete
+  return project_polyline(sc.reference_path, sc.reference_cum_s, p).s / total;
+}
+
+void DrivingEnv::update_replay(int frame) {
+  const Scenario& sc = *scenario_;
+  const TrackLog& log = *sc.log;
+  replay_frame_ = frame;
+  const Pose2 ego = ego_->pose();
+  const Eigen::Vector2d ego_fwd(std::cos(ego.heading), std::sin(ego.heading));
+  const Eigen::Vector2d ego_left(-ego_fwd.y(), ego_fwd.x());
+  for (size_t i = 0; i < log.tracks.size(); ++i) {
+    const Track& t = log.tracks[i];
+    if (t.id == log.sdc_id || replay_skip_[i]) continue;
+    const bool valid = frame < log.num_steps && t.valid[static_cast<size_t>(frame)] && t.length > 0.0;
+    if (!valid) {
+      if (replay_handle_[i] >= 0) {
+        backend_->remove_vehicle(replay_handle_[i]);
+        kinematic_.erase(replay_handle_[i]);
+        replay_handle_[i] = -1;
+      }
+      continue;
+    }
+    const size_t k = static_cast<size_t>(frame);
+    const Pose2 pose{t.x[k], t.y[k], t.heading[k]};
+    const double speed = std::hypot(t.vx[k], t.vy[k]);
+    if (replay_handle_[i] < 0) {
+      const Eigen::Vector2d rel = Eigen::Vector2d(pose.x, pose.y) - Eigen::Vector2d(ego.x, ego.y);
+      const double fwd = rel.dot(ego_fwd), side = rel.dot(ego_left);
+      // ScenarioEnv skips cars that overlap the ego where they appear
+      if (std::abs(fwd) < 8.0 && std::abs(side) < 2.0 && frame <= 1) {
+        replay_skip_[i] = 1;
+        continue;
+      }
+      if (sc.spec.reactive && frame <= 1 && fwd < -1.0 && std::abs(side) < 15.0 &&
+          std::abs(wrap_angle(pose.heading - ego.heading)) < M_PI / 2) {
+        // reactive traffic: a moving car behind the ego is handed to SUMO's IDM on the lane it is on
+        double path = 0.0, mx = 0.0, my = 0.0, m2 = 0.0;
+        int n = 0, last = -1;
+        for (size_t j = 0; j < t.valid.size(); ++j) {
+          if (!t.valid[j]) continue;
+          if (last >= 0) path += std::hypot(t.x[j] - t.x[static_cast<size_t>(last)], t.y[j] - t.y[static_cast<size_t>(last)]);
+          mx += t.x[j];
+          my += t.y[j];
+          m2 += t.x[j] * t.x[j] + t.y[j] * t.y[j];
+          ++n;
+          last = static_cast<int>(j);
+        }
+        const double var = n > 0 ? m2 / n - (mx / n) * (mx / n) - (my / n) * (my / n) : 0.0;
+        sc.map->lanes_at(Eigen::Vector2d(pose.x, pose.y), &scratch_lanes_);
+        if (path > 5.0 && var > 9.0 && !scratch_lanes_.empty() && last >= 0) {
+          const int lane = scratch_lanes_.front();
+          const int from = sc.map->lane(lane).edge;
+          std::vector<int> end_lanes;
+          sc.map->lanes_at(Eigen::Vector2d(t.x[static_cast<size_t>(last)], t.y[static_cast<size_t>(last)]), &end_lanes);
+          std::vector<int> route = {from};
+          if (!end_lanes.empty()) {
+            auto r = sc.map->shortest_route(from, sc.map->lane(end_lanes.front()).edge);
+            if (!r.empty()) route = r;
+          }
+          if (!sc.map->edge(from).internal) {
+            std::vector<std::string> ids;
+            for (int e : route) ids.push_back(sc.map->edge(e).id);
+            const std::string rid = "log_route_" + std::to_string(i);
+            backend_->add_route(rid, ids);
+            const std::string type = "log_" + std::to_string(i);
+            VehicleTypeSpec vt;
+            vt.id = type;
+            vt.length = t.length;
+            vt.width = std::max(0.1, t.width);
+            vt.max_speed = 40.0 / 3.6;  // ScenarioEnv's TrajectoryIDMPolicy target speed
+            backend_->add_vehicle_type(vt);
+            const double s = sc.map->project(lane, Eigen::Vector2d(pose.x, pose.y)).s;
+            backend_->add_vehicle(rid, type, sc.map->lane(lane).index,
+                                  std::min(sc.map->lane(lane).length, std::max(0.0, s + 0.5 * t.length)), speed);
+            replay_skip_[i] = 1;  // SUMO drives it from here on
+            continue;
+          }
+        }
+      }
+      VehicleTypeSpec vt;
+      vt.id = "log_" + std::to_string(i);
+      vt.length = t.length;
+      vt.width = std::max(0.1, t.width);
+      vt.max_speed = 70.0;
+      if (!replay_type_added_[i]) backend_->add_vehicle_type(vt);
+      replay_type_added_[i] = 1;
+      replay_handle_[i] = backend_->add_kinematic_vehicle(vt.id, pose, speed, t.length);
+      kinematic_.insert(replay_handle_[i]);
+    } else {
+      backend_->move_vehicle(replay_handle_[i], pose, speed, t.length);
+    }
+  }
+}
+
+void DrivingEnv::append_log_vehicles(std::vector<TrafficVehicle>* out) const {
+  // the sensors see the log exactly (SUMO's copies only make SUMO's own traffic react to them)
+  const TrackLog& log = *scenario_->log;
+  const int frame = replay_frame_;
+  if (frame >= log.num_steps) return;
+  const Eigen::Vector2d c(state_.ego_pose.x, state_.ego_pose.y);
+  for (size_t i = 0; i < log.tracks.size(); ++i) {
+    if (replay_handle_[i] < 0) continue;
+    const Track& t = log.tracks[i];
+    const size_t k = static_cast<size_t>(frame);
+    TrafficVehicle v;
+    v.handle = replay_handle_[i];
+    v.box.center = Eigen::Vector2d(t.x[k], t.y[k]);
+    v.box.heading = t.heading[k];
+    v.box.length = t.length;
+    v.box.width = t.width;
+    v.speed = std::hypot(t.vx[k], t.vy[k]);
+    if ((v.box.center - c).norm() <= options_.context_radius) out->push_back(v);
+  }
+  std::sort(out->begin(), out->end(), [](const TrafficVehicle& a, const TrafficVehicle& b) { return a.handle < b.handle; });
 }
 
 uint64_t hash_observation(const std::vector<float>& obs) {

@@ -101,6 +101,8 @@ class DrivingEnv {
   const EgoVehicle& ego() const { return *ego_; }
   TrafficBackend& traffic() { return *backend_; }
   const EnvOptions& options() const { return options_; }
+  /// Replay scenarios: the log frame shown at the last step.
+  int replay_frame() const { return replay_frame_; }
   /// Episodes cut short because the ego's physics state became non-finite (counted, logged).
   int physics_errors() const { return physics_errors_; }
   /// Time spent per part of step(), summed over all steps so far.
@@ -116,6 +118,10 @@ class DrivingEnv {
   void respawn_traffic(int count);
   std::string traffic_route_id(int route_index);
   void evaluate_termination(StepInfo* info);
+  // log replay: place frame `frame` of every logged track (kinematic or handed to SUMO)
+  void update_replay(int frame);
+  void append_log_vehicles(std::vector<TrafficVehicle>* out) const;
+  double reference_completion(const Eigen::Vector2d& p) const;
 
   ScenarioProvider provider_;
   EnvOptions options_;
@@ -139,6 +145,12 @@ class DrivingEnv {
   std::vector<int> entry_routes_;                    // traffic routes starting at network entries
   std::vector<OrientedBox> boxes_;                   // scratch: nearby vehicle boxes
   std::vector<int> scratch_lanes_;
+  // replay state, per track of the scenario's log
+  std::vector<int> replay_handle_;      // SUMO handle of a kinematic copy (-1 = none)
+  std::vector<char> replay_skip_;       // overlapped the ego at spawn, or handed to SUMO
+  std::vector<char> replay_type_added_; // the track's SUMO vehicle type exists
+  std::unordered_set<int> kinematic_;   // SUMO handles that mirror log tracks
+  int replay_frame_ = 0;
 };
 
 /// FNV-1a hash of an observation's bytes (determinism checks).

@@ -184,14 +184,14 @@ int RoadMap::find_lane(const std::string& id) const {
   return it == lane_by_id_.end() ? -1 : it->second;
 }
 
-LaneCoord RoadMap::project(int lane_index, const Eigen::Vector2d& p) const {
-  const Lane& lane = lanes_[static_cast<size_t>(lane_index)];
-  const size_t n = lane.shape.size() - 1;
+LaneCoord project_polyline(const std::vector<Eigen::Vector2d>& shape, const std::vector<double>& cum_s,
+                           const Eigen::Vector2d& p) {
+  const size_t n = shape.size() - 1;
   double best_d2 = std::numeric_limits<double>::infinity();
   LaneCoord best;
   for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d a = lane.shape[i];
-    const Eigen::Vector2d d = lane.shape[i + 1] - a;
+    const Eigen::Vector2d a = shape[i];
+    const Eigen::Vector2d d = shape[i + 1] - a;
     const double len2 = d.squaredNorm();
     if (len2 < 1e-18) continue;
     double t = (p - a).dot(d) / len2;
@@ -205,13 +205,18 @@ LaneCoord RoadMap::project(int lane_index, const Eigen::Vector2d& p) const {
       best_d2 = d2;
       const double len = std::sqrt(len2);
       const Eigen::Vector2d u = d / len;
-      best.s = lane.cum_s[i] + t * len;
+      best.s = cum_s[i] + t * len;
       const Eigen::Vector2d r = p - a;
       best.lateral = -(u.x() * r.y() - u.y() * r.x());  // right of the direction is positive
       best.heading = std::atan2(u.y(), u.x());
     }
   }
   return best;
+}
+
+LaneCoord RoadMap::project(int lane_index, const Eigen::Vector2d& p) const {
+  const Lane& lane = lanes_[static_cast<size_t>(lane_index)];
+  return project_polyline(lane.shape, lane.cum_s, p);
 }
 
 Eigen::Vector2d RoadMap::point_at(int lane_index, double s, double lateral) const {

@@ -54,6 +54,11 @@ struct LaneCoord {
   double heading = 0.0;  ///< rad CCW from +x, lane direction at s
 };
 
+/// `p` in the frame of the polyline `shape` (cum_s: arc length at each point, m); extrapolates
+/// the first and last segments. Used for lanes and for logged reference paths.
+LaneCoord project_polyline(const std::vector<Eigen::Vector2d>& shape, const std::vector<double>& cum_s,
+                           const Eigen::Vector2d& p);
+
 /// A road network loaded from a SUMO .net.xml. Immutable after load().
 class RoadMap {
  public:

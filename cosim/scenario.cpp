@@ -246,6 +246,24 @@ std::shared_ptr<const Scenario> Scenario::compile(const ScenarioSpec& spec, cons
     vc.probability = c.p;
     sc->vehicle_classes.push_back(vc);
   }
+  if (!spec.replay_file.empty()) {
+    sc->log = std::make_shared<TrackLog>(load_track_log(spec.replay_file));
+    const Track& sdc = sc->log->sdc();
+    for (size_t k = 0; k < sdc.valid.size(); ++k) {
+      if (!sdc.valid[k]) continue;
+      const Eigen::Vector2d p(sdc.x[k], sdc.y[k]);
+      // drop repeated points (a standing SDC) so every segment has a direction
+      if (!sc->reference_path.empty() && (p - sc->reference_path.back()).norm() < 0.05) continue;
+      sc->reference_cum_s.push_back(sc->reference_path.empty() ? 0.0 : sc->reference_cum_s.back() + (p - sc->reference_path.back()).norm());
+      sc->reference_path.push_back(p);
+    }
+    if (sc->reference_path.size() < 2) {
+      // ScenarioEnv: a reference shorter than 2 m counts as success at once; keep a tiny path
+      const Eigen::Vector2d p0 = sc->reference_path.empty() ? Eigen::Vector2d(sdc.x[0], sdc.y[0]) : sc->reference_path[0];
+      sc->reference_path = {p0, p0 + Eigen::Vector2d(std::cos(sdc.heading[0]), std::sin(sdc.heading[0])) * 0.1};
+      sc->reference_cum_s = {0.0, 0.1};
+    }
+  }
   sc->ego_type.id = "ego_type";
   sc->ego_type.max_speed = 80.0 / 3.6;
   return sc;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cosim/road_map.h"
+#include "cosim/track_log.h"
 #include "cosim/traffic_backend.h"
 
 namespace lidarad::cosim {
@@ -102,6 +103,11 @@ struct Scenario {
   std::vector<std::vector<int>> traffic_routes;  ///< routes for background vehicles (entry -> exit)
   std::vector<TrafficVehicleClass> vehicle_classes;  ///< background vehicle mix
   VehicleTypeSpec ego_type;                  ///< the ego's SUMO type (size of the ODE car)
+  std::shared_ptr<const TrackLog> log;       ///< logged tracks to replay (null = none)
+  /// The logged ego (SDC) path for replay scenarios: the reference of route completion and of
+  /// the lateral out-of-road test (m, world frame; cumulative arc length alongside).
+  std::vector<Eigen::Vector2d> reference_path;
+  std::vector<double> reference_cum_s;
 
   /// Compiles `spec` on `net_file` (a SUMO net; for procedural specs the generated one).
   /// Throws InputError when a route edge is unknown or the route does not connect.

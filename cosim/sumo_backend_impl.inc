@@ -48,6 +48,8 @@ class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
   void add_route(const std::string& route_id, const std::vector<std::string>& edges) override;
   int add_vehicle(const std::string& route_id, const std::string& type_id, int lane, double pos,
                   double speed) override;
+  int add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed, double length) override;
+  void move_vehicle(int handle, const Pose2& pose, double speed, double length) override;
   void remove_vehicle(int handle) override;
   void add_ego(const std::string& route_id, const std::string& type_id, int lane, double pos, double speed) override;
   bool move_ego(const Pose2& centre, double speed, double length) override;
@@ -85,6 +87,7 @@ class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
   Eigen::Vector2d ego_centre_ = Eigen::Vector2d::Zero();
   std::unordered_map<int, std::pair<double, double>> sizes_;  // handle -> (length, width), m
   int ego_reinsertions_ = 0;
+  bool kinematic_route_added_ = false;
 };
 
 }  // namespace lidarad::cosim
@@ -138,6 +141,7 @@ void LIDARAD_BACKEND_CLASS::start(const SumoStartOptions& options) {
   options_ = options;
   ego_added_ = ego_present_ = false;
   time_cache_ = 0.0;
+  kinematic_route_added_ = false;
   sizes_.clear();
   nearby_.clear();
   arrived_last_step_ = 0;
@@ -313,6 +317,43 @@ int LIDARAD_BACKEND_CLASS::add_vehicle(const std::string& route_id, const std::s
     fail("could not add vehicle " + id + " on route " + route_id, e);
   }
   return handle;
+}
+
+int LIDARAD_BACKEND_CLASS::add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed,
+                                                 double length) {
+  const int handle = next_handle_++;
+  const std::string id = kBackgroundPrefix + std::to_string(handle);
+  try {
+    select();
+    if (!kinematic_route_added_) {
+      // any edge will do: the vehicle is placed exactly every step and never follows a route
+      sumo::Route::add("kinematic_route", {sumo::Edge::getIDList().front()});
+      kinematic_route_added_ = true;
+    }
+    sumo::Vehicle::add(id, "kinematic_route", type_id, "now", "first", "base", "0");
+    sumo::Vehicle::setSpeedMode(id, 0);
+    sumo::Vehicle::setLaneChangeMode(id, 0);
+  } catch (const std::exception& e) {
+    fail("could not add log vehicle " + id, e);
+  }
+  move_vehicle(handle, pose, speed, length);
+  return handle;
+}
+
+void LIDARAD_BACKEND_CLASS::move_vehicle(int handle, const Pose2& pose, double speed, double length) {
+  const std::string id = kBackgroundPrefix + std::to_string(handle);
+  const double fx = pose.x + 0.5 * length * std::cos(pose.heading);
+  const double fy = pose.y + 0.5 * length * std::sin(pose.heading);
+  try {
+    select();
+    sumo::Vehicle::moveToXY(id, "", -1, fx, fy, sumo_from_heading(pose.heading), 2, kMatchThreshold);
+    sumo::Vehicle::setSpeed(id, std::max(0.0, speed));
+  } catch (const libsumo::FatalTraCIError& e) {
+    fail("SUMO connection lost while moving " + id, e);
+  } catch (const std::exception&) {
+    // off every lane within the match threshold: SUMO cannot hold it there; it is re-placed
+    // next step (the env's own copy of its pose is what the sensors see)
+  }
 }
 
 void LIDARAD_BACKEND_CLASS::remove_vehicle(int handle) {

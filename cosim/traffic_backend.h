@@ -79,6 +79,11 @@ class TrafficBackend {
   /// "base"; speed in m/s or < 0 for "max". Returns its handle.
   virtual int add_vehicle(const std::string& route_id, const std::string& type_id, int lane, double pos,
                           double speed) = 0;
+  /// Inserts a vehicle that follows a log kinematically (placed by move_vehicle every step; SUMO
+  /// never moves it itself) at centre pose `pose` with `speed` (m/s). Returns its handle.
+  virtual int add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed, double length) = 0;
+  /// Places vehicle `handle` exactly at centre pose `pose` with `speed` (m/s) for the next step.
+  virtual void move_vehicle(int handle, const Pose2& pose, double speed, double length) = 0;
   /// Removes a background vehicle now.
   virtual void remove_vehicle(int handle) = 0;
 

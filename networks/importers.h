@@ -5,6 +5,8 @@
 // netconvert's offset); headings are radians counter-clockwise from +x; speeds m/s; times s.
 #pragma once
 
+#include "cosim/track_log.h"
+
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -102,36 +104,9 @@ ImportResult import_opendrive(const std::string& xodr_file, const ImportOptions&
 std::vector<ImportResult> import_scenarionet(const std::string& dir_or_file,
                                              const ImportOptions& options);
 
-/// One logged object of a tracks file. All arrays have TrackLog::num_steps entries; values at
-/// invalid frames are meaningless.
-struct Track {
-  std::string id;
-  std::string type;        ///< VEHICLE, PEDESTRIAN, CYCLIST, ...
-  double length = 0.0;     ///< m
-  double width = 0.0;      ///< m
-  std::vector<bool> valid; ///< [T] object present at frame k
-  std::vector<double> x;   ///< [T] centre, m, net frame
-  std::vector<double> y;   ///< [T] centre, m, net frame
-  std::vector<double> heading;  ///< [T] rad CCW from +x
-  std::vector<double> vx;  ///< [T] m/s, net frame
-  std::vector<double> vy;  ///< [T] m/s, net frame
-};
-
-/// A tracks file (the schema's replay format): frame k is at time k * dt.
-struct TrackLog {
-  double dt = 0.1;       ///< s between frames
-  int num_steps = 0;     ///< T
-  std::string sdc_id;    ///< id of the ego's (SDC's) track
-  std::vector<Track> tracks;
-
-  /// The track with this id, or nullptr.
-  const Track* find(const std::string& id) const;
-  /// The SDC's track (never nullptr for a log from load_track_log).
-  const Track& sdc() const;
-};
-
-/// Reads a tracks JSON file. Throws lidarad::InputError (file name included) when it is missing,
-/// not JSON, lacks a key, has arrays whose length is not num_steps, or has no sdc track.
-TrackLog load_track_log(const std::string& path);
+// The tracks file types and reader live in cosim/track_log.h (the env replays them).
+using cosim::load_track_log;
+using cosim::Track;
+using cosim::TrackLog;
 
 }  // namespace lidarad::networks
