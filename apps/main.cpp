@@ -1,4 +1,6 @@
 // lidarad: the command-line program (eval, train, scenarios, import).
+#include <dlfcn.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -83,6 +85,9 @@ int main(int argc, char** argv) {
 #ifdef LIDARAD_WITH_MODEL
     torch::set_num_threads(threads);
 #endif
+    // OpenBLAS keeps its own thread pool, which LibTorch's setting does not reach; its idle
+    // threads spin (sched_yield) and took half the CPU of a SAC run here. Size it the same way.
+    if (auto* set_blas = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set_blas(threads);
     if (ev->parsed()) {
       if (*seed_opt) eval.seed = eval_seed;
       if (*density_opt) eval.density = eval_density;
