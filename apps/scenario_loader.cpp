@@ -7,6 +7,7 @@
 
 #include "cosim/error.h"
 #include "networks/block_generator.h"
+#include "networks/importers.h"
 #include "networks/net_cache.h"
 
 namespace lidarad::apps {
@@ -49,6 +50,28 @@ networks::BlockGeneratorOptions generator_options(const cosim::MapSpec& m) {
 }  // namespace
 
 cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec) {
+  if (!spec.map.scenarionet.empty()) {
+    // imported logs: each scenario of the file or folder is imported once (into the cache) and
+    // compiled; the episode seed picks the scenario (seed mod count)
+    networks::ImportOptions io;
+    io.out_dir = (std::filesystem::path(net_cache_dir()).parent_path() / "scenarionet" /
+                  std::filesystem::path(spec.map.scenarionet).filename())
+                     .string();
+    io.reactive_traffic = spec.reactive;
+    const auto imported = networks::import_scenarionet(spec.map.scenarionet, io);
+    std::vector<std::shared_ptr<const cosim::Scenario>> scenarios;
+    for (const auto& r : imported) {
+      auto s = cosim::load_scenario_spec(r.scenario_file);
+      s.reactive = spec.reactive;
+      s.density = spec.density;
+      s.eval_seeds = spec.eval_seeds;
+      s.train_seed_start = spec.train_seed_start;
+      s.train_seed_count = spec.train_seed_count;
+      s.name = spec.name;
+      scenarios.push_back(cosim::Scenario::compile(s, s.map.net_file));
+    }
+    return [scenarios](uint64_t seed) { return scenarios[seed % scenarios.size()]; };
+  }
   if (!spec.map.procedural()) return cosim::fixed_net_provider(spec);
   // procedural: one generated (and cached) net per seed, compiled once and kept
   const auto options = generator_options(spec.map);

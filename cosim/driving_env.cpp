@@ -158,8 +158,8 @@ void DrivingEnv::insert_initial_traffic() {
   const Scenario& sc = *scenario_;
   const auto& map = *sc.map;
   if (sc.spec.density < 0.01) return;  // MetaDrive: below 0.01 means no traffic
-  const int spawn_edge = route_.edges().front();
-  const double s0 = sc.spec.spawn_position;
+  const Eigen::Vector2d spawn_point(ego_->pose().x, ego_->pose().y);
+  const Eigen::Vector2d spawn_dir(std::cos(ego_->pose().heading), std::sin(ego_->pose().heading));
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   for (size_t e = 0; e < map.edges().size(); ++e) {
     const Edge& edge = map.edges()[e];
@@ -178,8 +178,11 @@ void DrivingEnv::insert_initial_traffic() {
       for (int k = 0; k < n; ++k) {
         const double front = kSlotSpacing * k + 0.5 * kSlotSpacing + 3.0;
         if (front > len) continue;
-        if (static_cast<int>(e) == spawn_edge && front > s0 - options_.spawn_clearance_behind &&
-            front - 6.0 < s0 + options_.spawn_clearance_ahead)
+        // MetaDrive leaves the first block empty: no car within the clearance of the ego's spawn
+        const Eigen::Vector2d at = map.point_at(edge.lanes[li], front - 2.5);
+        const Eigen::Vector2d rel = at - spawn_point;
+        const double along = rel.dot(spawn_dir);
+        if (along > -options_.spawn_clearance_behind && along < options_.spawn_clearance_ahead && std::abs(rel.dot(Eigen::Vector2d(-spawn_dir.y(), spawn_dir.x()))) < 12.0)
           continue;
         slots.push_back({static_cast<int>(li), front});
       }

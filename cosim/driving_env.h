@@ -32,7 +32,7 @@ struct EnvOptions {
   double context_radius = 80.0;  ///< m, vehicles reported around the ego (>= LiDAR range + 10)
   bool sample_ego_parameters = true;  ///< draw engine/brake forces per episode (MetaDrive)
   double spawn_clearance_behind = 10.0;  ///< m, no traffic slot this far behind the ego at reset
-  double spawn_clearance_ahead = 30.0;   ///< m, no traffic slot this far ahead of the ego at reset
+  double spawn_clearance_ahead = 45.0;   ///< m, ... nor this far ahead (MetaDrive: the 50 m first block)
 };
 
 /// Everything the task reports about a step besides observation, reward and flags.

@@ -70,18 +70,23 @@ IdmMobilDriver::Path IdmMobilDriver::path_from(const DrivingEnv& env, int lane, 
   while (length < 150.0 && p.lanes.size() < 12) {
     const int last = p.lanes.back();
     int next = -1;
-    for (int ahead = 1; ahead <= 2 && next < 0 && seg + ahead < static_cast<int>(segs.size()); ++ahead)
+    // ahead = 0: the next piece of a junction lane chain (SUMO splits internal lanes)
+    for (int ahead = 0; ahead <= 2 && next < 0 && seg + ahead < static_cast<int>(segs.size()); ++ahead)
       for (int s : map.lane(last).successors)
         if (in_segment(segs[static_cast<size_t>(seg + ahead)], s)) {
           next = s;
           seg += ahead;
           break;
         }
-    if (next < 0) break;
+    if (next < 0) {
+      p.dead_end = seg + 1 < static_cast<int>(segs.size());
+      break;
+    }
     p.offsets.push_back(length);
     p.lanes.push_back(next);
     length += map.lane(next).length;
   }
+  p.length = length;
   return p;
 }
 
@@ -167,14 +172,11 @@ Action IdmMobilDriver::act(const DrivingEnv& env) {
   if (!in_segment(seg, target_lane_)) target_lane_ = lane;
 
   // a lane is on the route when its chain reaches the next road (or this is the last road)
-  auto reaches = [&](const Path& p) {
-    if (seg_index + 1 >= static_cast<int>(segs.size())) return true;
-    return p.lanes.size() > 1;
-  };
+  auto reaches = [&](const Path& p) { return !p.dead_end; };
   auto path_end_gap = [&](const Path& p, double s) {
-    // a lane that does not continue the route ends in a virtual stopped obstacle
+    // a lane chain that cannot continue the route ends in a virtual stopped obstacle
     if (reaches(p)) return kFar;
-    return map.lane(p.lanes.back()).length - s - 0.5 * env.ego().params().chassis_length;
+    return p.length - s - 0.5 * env.ego().params().chassis_length;
   };
 
   Path cur = path_from(env, target_lane_, seg_index);
@@ -192,6 +194,14 @@ Action IdmMobilDriver::act(const DrivingEnv& env) {
     double best_gain = options_.lane_change_threshold;
     int best = -1;
     const bool must_change = !reaches(cur);
+    // strategic target: the nearest lane index of this road from which the route goes on
+    int valid_index = -1;
+    if (must_change) {
+      for (size_t k = 0; k < edge_lanes.size(); ++k)
+        if (reaches(path_from(env, edge_lanes[k], seg_index)) &&
+            (valid_index < 0 || std::abs(static_cast<int>(k) - idx) < std::abs(valid_index - idx)))
+          valid_index = static_cast<int>(k);
+    }
     for (int d : {+1, -1}) {
       const int ni = idx + d;
       if (ni < 0 || ni >= static_cast<int>(edge_lanes.size())) continue;
@@ -208,7 +218,8 @@ Action IdmMobilDriver::act(const DrivingEnv& env) {
       const double a_cand = idm(v, free_speed(env, p, s), std::min(clg, end_gap), v - (clg < end_gap ? clv : 0.0));
       const double a_follower_before = cfg < kFar ? idm(cfv, options_.desired_speed_kmh / 3.6, cfg + clg, cfv - clv) : 0.0;
       double gain = a_cand - a_cur + options_.politeness * (a_new_follower - a_follower_before);
-      if (must_change && reaches(p)) gain += 10.0;        // strategic: the route continues there
+      if (must_change && valid_index >= 0 && std::abs(ni - valid_index) < std::abs(idx - valid_index))
+        gain += 10.0;  // strategic: one lane closer to where the route continues
       if (!must_change && !reaches(p)) gain -= 10.0;      // never leave the route's lanes
       if (gain > best_gain) {
         best_gain = gain;

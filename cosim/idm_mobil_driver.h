@@ -50,6 +50,8 @@ class IdmMobilDriver {
   struct Path {
     std::vector<int> lanes;
     std::vector<double> offsets;
+    bool dead_end = false;  // ends before the route's last road: the route cannot go on from it
+    double length = 0.0;    // m
   };
   Path path_from(const DrivingEnv& env, int lane, int segment) const;
   // position of `p` along `path` (m) if it lies on one of its lanes, else < -1e8

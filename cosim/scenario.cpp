@@ -50,9 +50,9 @@ std::string resolve(const std::string& path, const std::string& yaml_file) {
 void ScenarioSpec::validate() const {
   const std::string where = file.empty() ? "scenario '" + name + "'" : file;
   if (name.empty()) throw InputError(where + ": the scenario needs a 'name'");
-  const int map_sources = (!map.net_file.empty()) + (!map.blocks.empty()) + (map.num_blocks > 0);
+  const int map_sources = (!map.net_file.empty()) + (!map.blocks.empty()) + (map.num_blocks > 0) + (!map.scenarionet.empty());
   if (map_sources != 1)
-    throw InputError(where + ": 'map' needs exactly one of 'net', 'blocks' or 'num_blocks'");
+    throw InputError(where + ": 'map' needs exactly one of 'net', 'blocks', 'num_blocks' or 'scenarionet'");
   if (!(density >= 0.0 && density <= 1.0))
     throw InputError(where + ": traffic density " + std::to_string(density) + " is out of range (expected 0 to 1)");
   if (horizon < 1) throw InputError(where + ": task.horizon must be at least 1");
@@ -89,7 +89,12 @@ ScenarioSpec load_scenario_spec(const std::string& path) {
 
   if (!root["map"]) throw InputError(path + ": the scenario needs a 'map' section");
   const auto map = root["map"];
-  check_keys(map, "map", {"net", "blocks", "num_blocks", "lanes", "lane_width", "traffic_lights"}, path);
+  check_keys(map, "map", {"net", "blocks", "num_blocks", "lanes", "lane_width", "traffic_lights", "scenarionet"}, path);
+  if (map["scenarionet"]) {
+    s.map.scenarionet = resolve(get<std::string>(map, "scenarionet", path, "a path"), path);
+    if (!fs::exists(s.map.scenarionet))
+      throw InputError(at_location(path, line_of(map["scenarionet"]), "ScenarioNet scenario not found: " + s.map.scenarionet));
+  }
   if (map["net"]) s.map.net_file = resolve(get<std::string>(map, "net", path, "a path"), path);
   if (map["blocks"]) s.map.blocks = get<std::string>(map, "blocks", path, "a string of block letters");
   if (map["num_blocks"]) s.map.num_blocks = get<int>(map, "num_blocks", path, "an integer");
@@ -270,7 +275,7 @@ std::shared_ptr<const Scenario> Scenario::compile(const ScenarioSpec& spec, cons
 }
 
 ScenarioProvider fixed_net_provider(const ScenarioSpec& spec) {
-  if (spec.map.procedural())
+  if (spec.map.net_file.empty())
     throw InputError((spec.file.empty() ? spec.name : spec.file) +
                      ": a procedural map needs the network generator (networks/), not a fixed net");
   auto scenario = Scenario::compile(spec, spec.map.net_file);

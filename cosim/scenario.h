@@ -50,7 +50,8 @@ struct MapSpec {
   int lanes = 3;            ///< procedural: lanes per direction; 0 = random {2, 3}
   double lane_width = 3.5;  ///< procedural: m; 0 = random U[3.0, 4.5]
   bool traffic_lights = false;  ///< procedural: traffic lights on X/T junctions
-  bool procedural() const { return net_file.empty(); }
+  std::string scenarionet;  ///< a ScenarioNet scenario (.pkl) or folder of them, imported on load
+  bool procedural() const { return net_file.empty() && scenarionet.empty(); }
 };
 
 /// A scenario file as written (validated, paths resolved). Editable; compile() it to run it.
