@@ -11,6 +11,7 @@
 #endif
 
 #include "apps/eval.h"
+#include "apps/scenarios_cmd.h"
 #include "apps/train.h"
 #include "cosim/error.h"
 
@@ -79,6 +80,30 @@ int main(int argc, char** argv) {
                  "2 cores cost more than they give; see docs/training.md)")
       ->capture_default_str();
 
+  auto* sc = app.add_subcommand("scenarios", "list scenario files, show one, or build (and cache) its nets");
+  sc->require_subcommand(1);
+  std::string sc_dir = std::string(LIDARAD_SOURCE_DIR) + "/scenarios";
+  auto* sc_list = sc->add_subcommand("list", "list the scenario files of a folder");
+  sc_list->add_option("dir", sc_dir, "folder of scenario YAML files")->capture_default_str();
+  std::string sc_file;
+  std::vector<uint64_t> sc_seeds = {0};
+  auto* sc_show = sc->add_subcommand("show", "print a scenario and the maps it compiles to for some seeds");
+  sc_show->add_option("file", sc_file, "scenario YAML file")->required();
+  sc_show->add_option("--seeds", sc_seeds, "seeds to describe")->capture_default_str();
+  auto* sc_build = sc->add_subcommand("build", "build (and cache) a scenario's nets for some seeds");
+  sc_build->add_option("file", sc_file, "scenario YAML file")->required();
+  sc_build->add_option("--seeds", sc_seeds, "seeds to build")->capture_default_str();
+
+  lidarad::apps::ImportCommand imp;
+  auto* im = app.add_subcommand("import", "import a real road network as a SUMO net plus a scenario YAML");
+  im->add_option("kind", imp.kind, "osm | opendrive | scenarionet")->required()->check(CLI::IsMember({"osm", "opendrive", "scenarionet"}));
+  im->add_option("input", imp.input, "OSM / OpenDRIVE file, or a ScenarioNet .pkl or dataset folder")->required();
+  im->add_option("--out", imp.out_dir, "output folder for the net, the scenario YAML and tracks")->required();
+  im->add_option("--name", imp.name, "scenario name (default: from the file name)");
+  im->add_option("--from", imp.from_edge, "route start edge (default: the longest drivable route found)");
+  im->add_option("--to", imp.to_edge, "route end edge");
+  im->add_flag("--reactive", imp.reactive, "scenarionet: hand moving log vehicles to SUMO's IDM");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (threads < 1) throw lidarad::InputError("--threads must be >= 1");
@@ -95,6 +120,10 @@ int main(int argc, char** argv) {
       if (eval.env.gui || eval.env.attach_port > 0) eval.env.backend = lidarad::cosim::BackendKind::kTraci;
       lidarad::apps::run_eval(eval);
     }
+    if (sc_list->parsed()) return lidarad::apps::scenarios_list(sc_dir);
+    if (sc_show->parsed()) return lidarad::apps::scenarios_show(sc_file, sc_seeds);
+    if (sc_build->parsed()) return lidarad::apps::scenarios_build(sc_file, sc_seeds);
+    if (im->parsed()) return lidarad::apps::run_import(imp);
     if (tr->parsed()) {
       if (*tr_density) train.density = train_density;
       train.env.backend = lidarad::cosim::parse_backend_kind(train_backend);
