@@ -291,8 +291,10 @@ Action IdmMobilDriver::act(const DrivingEnv& env) {
   const double preview = std::max(2.0, 0.3 * v);
   const double curvature = wrap_angle(path_heading(sf + preview) - path_heading(std::max(0.0, sf - preview))) / (2.0 * preview);
   const double wheelbase = prm.front_axle + prm.rear_axle;
+  // in tight turns aim a little to the outside, so the rear's off-tracking stays off the kerb
+  const double outward = std::clamp(-curvature * options_.turn_outward_gain, -0.6, 0.6);  // m, left > 0
   const double delta = std::atan(wheelbase * curvature) + wrap_angle(h_path - pose.heading) -
-                       std::atan2(options_.stanley_gain * cross_track, options_.stanley_softening + v);
+                       std::atan2(options_.stanley_gain * (cross_track - outward), options_.stanley_softening + v);
   const double steer = delta / (prm.max_steering_deg * M_PI / 180.0);
   return Action{std::clamp(acc_cmd, -1.0, 1.0), std::clamp(steer, -1.0, 1.0)};
 }

@@ -27,6 +27,7 @@ struct IdmMobilOptions {
   double max_lateral_accel = 2.0;   ///< m/s^2, limits the speed in bends: v <= sqrt(a_lat * R)
   double stanley_gain = 1.5;        ///< Stanley cross-track gain k (1/s): atan(k e / (v_s + v))
   double stanley_softening = 1.0;   ///< m/s, Stanley softening speed v_s
+  double turn_outward_gain = 5.0;   ///< m^2: aim |curvature| * this (<= 0.6 m) outside the lane centre in turns
   double conflict_horizon = 2.5;    ///< s, other vehicles' straight-line predictions checked
   double conflict_radius = 3.5;     ///< m, predicted centre distance that counts as a conflict
   double speed_gain = 0.5;          ///< 1/s, speed-error feedback on top of the IDM feed-forward

@@ -1,0 +1,80 @@
+// Tests apps/eval.cpp: `lidarad eval` writes its run directory; bad input writes nothing.
+#include "apps/eval.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cosim/error.h"
+#include "support/test_paths.h"
+
+namespace lidarad::apps {
+namespace {
+
+EvalOptions options(const std::string& out) {
+  EvalOptions o;
+  o.policy = "idm-mobil";
+  o.scenario = testing::scenario_path("straight_net");
+  o.episodes = 2;
+  o.seed = 5;
+  o.density = 0.1;
+  o.out = out;
+  o.progress = false;
+  return o;
+}
+
+TEST(Eval, WritesConfigEpisodesAndSummary) {
+  const std::string out = testing::temp_dir("eval") + "/run";
+  const auto r = run_eval(options(out));
+  ASSERT_EQ(r.episodes.size(), 2u);
+  EXPECT_EQ(r.episodes[0].seed, 5u);
+  EXPECT_EQ(r.episodes[1].seed, 6u);
+  std::ifstream csv(out + "/episodes.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "seed,reward,success,route_completion,average_speed_kmh,steering_delta,acc_delta,length,termination");
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 2);
+  std::ifstream js(out + "/summary.json");
+  const auto j = nlohmann::json::parse(js);
+  EXPECT_EQ(j["episodes"], 2);
+  EXPECT_NEAR(j["reward"]["mean"].get<double>(), r.summary.reward.mean, 1e-9);
+  EXPECT_TRUE(std::filesystem::exists(out + "/config.yaml"));
+  // a second evaluation into the same directory is refused
+  EXPECT_THROW(run_eval(options(out)), InputError);
+}
+
+TEST(Eval, BadInputWritesNothing) {
+  const std::string root = testing::temp_dir("eval-bad");
+  auto o = options(root + "/a");
+  o.policy = "teleporter";
+  EXPECT_THROW(run_eval(o), InputError);
+  o = options(root + "/b");
+  o.density = 1.5;
+  EXPECT_THROW(run_eval(o), InputError);
+  o = options(root + "/c");
+  o.scenario = root + "/missing.yaml";
+  EXPECT_THROW(run_eval(o), InputError);
+  o = options(root + "/d");
+  o.seed.reset();
+  o.episodes = 50;  // more than the 20 evaluation seeds, without --seed
+  EXPECT_THROW(run_eval(o), InputError);
+  for (const char* d : {"a", "b", "c", "d"}) EXPECT_FALSE(std::filesystem::exists(root + "/" + d)) << d;
+}
+
+TEST(Eval, RandomPolicyIsSeeded) {
+  const std::string root = testing::temp_dir("eval-random");
+  auto o = options("");
+  o.policy = "random";
+  const auto a = run_eval(o);
+  const auto b = run_eval(o);
+  ASSERT_EQ(a.episodes.size(), b.episodes.size());
+  for (size_t i = 0; i < a.episodes.size(); ++i) EXPECT_EQ(a.episodes[i].reward, b.episodes[i].reward);
+}
+
+}  // namespace
+}  // namespace lidarad::apps
