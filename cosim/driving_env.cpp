@@ -204,9 +204,14 @@ void DrivingEnv::insert_initial_traffic() {
 void DrivingEnv::respawn_traffic(int count) {
   const Scenario& sc = *scenario_;
   if (sc.spec.traffic_mode != TrafficMode::kRespawn || entry_routes_.empty() || sc.spec.density < 0.01) return;
+  // never behind the ego on its own spawn road (MetaDrive keeps the first block free)
+  std::vector<int> entries;
+  for (int r : entry_routes_)
+    if (sc.traffic_routes[static_cast<size_t>(r)].front() != route_.edges().front()) entries.push_back(r);
+  if (entries.empty()) return;
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   for (int k = 0; k < count; ++k) {
-    const int r = entry_routes_[std::uniform_int_distribution<size_t>(0, entry_routes_.size() - 1)(rng_)];
+    const int r = entries[std::uniform_int_distribution<size_t>(0, entries.size() - 1)(rng_)];
     double u = uni(rng_);
     size_t c = 0;
     while (c + 1 < sc.vehicle_classes.size() && u > sc.vehicle_classes[c].probability) u -= sc.vehicle_classes[c++].probability;
