@@ -1,0 +1,108 @@
+#include "model/lidar_ad_rawm.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace lidarad::model {
+namespace {
+
+void check_eps(double eps) {
+  if (!(eps > 0.0 && eps < 1.0)) {
+    throw std::invalid_argument("RAWM: eps must lie in (0, 1), got " + std::to_string(eps));
+  }
+}
+
+}  // namespace
+
+void RawmOptions::validate() const {
+  check_eps(eps);
+  if (!(max_residual > 0.0)) throw std::invalid_argument("RawmOptions: max_residual must be > 0");
+  if (!(min_std > 0.0 && max_std >= min_std)) {
+    throw std::invalid_argument("RawmOptions: expected 0 < min_std <= max_std, got min_std=" +
+                                std::to_string(min_std) + " max_std=" + std::to_string(max_std));
+  }
+  if (actor_units < 1 || actor_layers < 1) throw std::invalid_argument("RawmOptions: actor_units, actor_layers >= 1");
+  if (!(actor_outscale > 0.0)) throw std::invalid_argument("RawmOptions: actor_outscale must be > 0");
+  if (act_embed_units < 1 || act_embed_layers < 1) {
+    throw std::invalid_argument("RawmOptions: act_embed_units, act_embed_layers >= 1");
+  }
+}
+
+torch::Tensor rawm_inverse_action(const torch::Tensor& a, double eps) {
+  check_eps(eps);
+  return torch::atanh(a.clamp(-1.0 + eps, 1.0 - eps));
+}
+
+torch::Tensor rawm_latent_tanh_step(const torch::Tensor& a_prev, const torch::Tensor& du, double eps) {
+  return torch::tanh(rawm_inverse_action(a_prev, eps) + du);
+}
+
+torch::Tensor rawm_naive_step(const torch::Tensor& a_prev, const torch::Tensor& du) { return torch::tanh(a_prev + du); }
+
+torch::Tensor rawm_derived_residual(const torch::Tensor& a, const torch::Tensor& a_prev, double eps) {
+  return rawm_inverse_action(a, eps) - rawm_inverse_action(a_prev, eps);
+}
+
+RawmStep rawm_advance(const torch::Tensor& u_prev, const torch::Tensor& du, double eps) {
+  check_eps(eps);
+  const double bound = std::atanh(1.0 - eps);
+  RawmStep step;
+  step.u = (u_prev + du).clamp(-bound, bound);
+  step.a = torch::tanh(step.u);
+  return step;
+}
+
+torch::Tensor ResidualPolicy::sample() const { return scale * (mean + std * torch::randn_like(mean)); }
+
+torch::Tensor ResidualPolicy::mode() const { return scale * mean; }
+
+torch::Tensor ResidualPolicy::log_prob(const torch::Tensor& du) const {
+  const auto x = du / scale;
+  const auto z = (x - mean) / std;
+  const double log_norm = 0.5 * std::log(2.0 * M_PI) + std::log(scale);
+  return (-0.5 * z.pow(2) - torch::log(std) - log_norm).sum(-1);
+}
+
+torch::Tensor ResidualPolicy::entropy() const {
+  const double c = 0.5 * (1.0 + std::log(2.0 * M_PI)) + std::log(scale);
+  return (torch::log(std) + c).sum(-1);
+}
+
+ResidualActorImpl::ResidualActorImpl(int64_t feat_dim, int64_t action_dim, const RawmOptions& options)
+    : options_(options), action_dim_(action_dim) {
+  options_.validate();
+  if (feat_dim <= 0 || action_dim <= 0) throw std::invalid_argument("ResidualActor: feat_dim, action_dim > 0");
+  trunk_ = register_module("trunk", LidarAdMlp(feat_dim + action_dim, options_.actor_units, options_.actor_layers));
+  head_ = torch::nn::Linear(torch::nn::LinearOptions(trunk_->out_dim(), 2 * action_dim).bias(true));
+  lidar_ad_init_linear(head_, options_.actor_outscale);
+  register_module("head", head_);
+}
+
+ResidualPolicy ResidualActorImpl::forward(const torch::Tensor& feat, const torch::Tensor& u_prev) {
+  if (u_prev.size(-1) != action_dim_) {
+    throw std::invalid_argument("ResidualActor: u_prev must be [..., " + std::to_string(action_dim_) + "]");
+  }
+  const auto out = head_->forward(trunk_->forward(torch::cat({feat, u_prev}, -1)));
+  const auto parts = out.split(action_dim_, -1);
+  ResidualPolicy policy;
+  policy.mean = torch::tanh(parts[0]);
+  policy.std = (options_.max_std - options_.min_std) * torch::sigmoid(parts[1] + 2.0) + options_.min_std;
+  policy.scale = options_.max_residual;
+  return policy;
+}
+
+ActionEmbeddingImpl::ActionEmbeddingImpl(int64_t action_dim, const RawmOptions& options) : action_dim_(action_dim) {
+  options.validate();
+  if (action_dim <= 0) throw std::invalid_argument("ActionEmbedding: action_dim must be > 0");
+  mlp_ = register_module("mlp", LidarAdMlp(2 * action_dim, options.act_embed_units, options.act_embed_layers));
+}
+
+torch::Tensor ActionEmbeddingImpl::forward(const torch::Tensor& a, const torch::Tensor& du) {
+  if (a.size(-1) != action_dim_ || du.size(-1) != action_dim_) {
+    throw std::invalid_argument("ActionEmbedding: a and du must be [..., " + std::to_string(action_dim_) + "]");
+  }
+  return mlp_->forward(torch::cat({a, du}, -1));
+}
+
+}  // namespace lidarad::model

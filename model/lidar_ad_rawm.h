@@ -1,0 +1,122 @@
+// RAWM: LIDAR-AD's residual action interface (paper eqs. 21-31, Proposition 1;
+// spec/lidar-ad-method.md "RAWM").
+//
+//   u_{t-1} = atanh(clip(a_{t-1}, -1 + eps, 1 - eps))        (eq. 21; a_{-1} = 0 at an episode start)
+//   du_t    ~ pi(du | feat(s_t), u_{t-1})                     (eq. 22, ResidualActor)
+//   u_t     = u_{t-1} + du_t,  a_t = tanh(u_t)               (eqs. 23-24; a_t is what the env executes)
+//   d_t     = E_act([a_t; du_t])                              (eq. 25, ActionEmbedding; the GRU input)
+// Shapes: actions and residuals are [..., A] with A = Action::kDim = 2 in the order [acc, steer].
+#pragma once
+
+#include <cstdint>
+
+#include <torch/torch.h>
+
+#include "model/lidar_ad_layers.h"
+
+namespace lidarad::model {
+
+/// Constants and sizes of RAWM. Defaults: spec/lidar-ad-method.md (eps 1e-4, max_residual 1) and
+/// DreamerV3's bounded-normal policy head (sigma in [0.1, 1], 3 layers x units, outscale 0.01).
+struct RawmOptions {
+  double eps = 1e-4;            ///< clip margin of eq. 21, so |u| <= atanh(1 - eps) ~ 4.95
+  double max_residual = 1.0;    ///< du = max_residual * x with x ~ Normal(tanh(mean), sigma)
+  double min_std = 0.1;         ///< sigma lower bound of the bounded normal (in units of max_residual)
+  double max_std = 1.0;         ///< sigma upper bound
+  int actor_units = 256;        ///< width of the residual actor's layers
+  int actor_layers = 3;         ///< [Linear, RMSNorm, SiLU] layers of the residual actor
+  double actor_outscale = 0.01; ///< init scale of the actor's output layer (DreamerV3 policy outscale)
+  int act_embed_units = 64;     ///< width (and output size) of E_act
+  int act_embed_layers = 1;     ///< [Linear, RMSNorm, SiLU] layers of E_act (>= 1)
+
+  /// Throws std::invalid_argument naming the first field out of range.
+  void validate() const;
+
+  /// Visits every field as (name, reference) for YAML reading and writing (lidar_ad_options.h).
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("eps", eps);
+    v("max_residual", max_residual);
+    v("min_std", min_std);
+    v("max_std", max_std);
+    v("actor_units", actor_units);
+    v("actor_layers", actor_layers);
+    v("actor_outscale", actor_outscale);
+    v("act_embed_units", act_embed_units);
+    v("act_embed_layers", act_embed_layers);
+  }
+};
+
+/// u = atanh(clip(a, -1 + eps, 1 - eps)) elementwise (eq. 21).
+torch::Tensor rawm_inverse_action(const torch::Tensor& a, double eps = 1e-4);
+
+/// The latent-tanh residual map F(a_prev, du) = tanh(atanh(clip(a_prev)) + du) (eq. 26).
+torch::Tensor rawm_latent_tanh_step(const torch::Tensor& a_prev, const torch::Tensor& du, double eps = 1e-4);
+
+/// The naive action-space residual tanh(a_prev + du) (ResAct/ResWM form), which drifts to 0 under
+/// zero residuals (eq. 30); kept for the comparison test and analysis only.
+torch::Tensor rawm_naive_step(const torch::Tensor& a_prev, const torch::Tensor& du);
+
+/// The residual that takes a_prev to a in one latent-tanh step: atanh(clip(a)) - atanh(clip(a_prev))
+/// (eq. 28; the `lidar-ad-no-resact` ablation derives du this way from absolute actions).
+torch::Tensor rawm_derived_residual(const torch::Tensor& a, const torch::Tensor& a_prev, double eps = 1e-4);
+
+/// One step of the residual recursion.
+struct RawmStep {
+  torch::Tensor u;  ///< u_t = clamp(u_{t-1} + du_t, +-atanh(1 - eps)) = atanh(clip(a_t)), [..., A]
+  torch::Tensor a;  ///< a_t = tanh(u_t), [..., A]
+};
+
+/// u_t and a_t from u_{t-1} and du_t. u_t is clamped to the valid latent domain so that carrying u
+/// through imagination gives the same value as re-deriving it from the executed action (eq. 21).
+RawmStep rawm_advance(const torch::Tensor& u_prev, const torch::Tensor& du, double eps = 1e-4);
+
+/// The residual policy's distribution: du = scale * x, x ~ Normal(mean, std) per action component.
+struct ResidualPolicy {
+  torch::Tensor mean;  ///< tanh-bounded mean of x, [..., A]
+  torch::Tensor std;   ///< std of x in [min_std, max_std], [..., A]
+  double scale = 1.0;  ///< max_residual
+
+  /// A reparameterised sample of du, [..., A] (uses torch's default generator).
+  torch::Tensor sample() const;
+  /// The mode scale * mean, [..., A] (evaluation action).
+  torch::Tensor mode() const;
+  /// log density of du, summed over the action components, [...].
+  torch::Tensor log_prob(const torch::Tensor& du) const;
+  /// Entropy of the du distribution, summed over the action components, [...].
+  torch::Tensor entropy() const;
+};
+
+/// The residual actor pi(du | feat, u_prev): MLP on [feat; u_prev] with a bounded-normal head.
+class ResidualActorImpl : public torch::nn::Module {
+ public:
+  ResidualActorImpl(int64_t feat_dim, int64_t action_dim, const RawmOptions& options);
+
+  /// feat [..., feat_dim], u_prev [..., action_dim] -> the du distribution.
+  ResidualPolicy forward(const torch::Tensor& feat, const torch::Tensor& u_prev);
+
+ private:
+  RawmOptions options_;
+  int64_t action_dim_;
+  LidarAdMlp trunk_{nullptr};
+  torch::nn::Linear head_{nullptr};  // -> [mean, s] per action component
+};
+TORCH_MODULE(ResidualActor);
+
+/// E_act: d = MLP([a; du]) (eq. 25), the transition input of the residual-aware RSSM.
+class ActionEmbeddingImpl : public torch::nn::Module {
+ public:
+  ActionEmbeddingImpl(int64_t action_dim, const RawmOptions& options);
+
+  /// a [..., A], du [..., A] -> d [..., out_dim()].
+  torch::Tensor forward(const torch::Tensor& a, const torch::Tensor& du);
+
+  int64_t out_dim() const { return mlp_->out_dim(); }
+
+ private:
+  int64_t action_dim_;
+  LidarAdMlp mlp_{nullptr};
+};
+TORCH_MODULE(ActionEmbedding);
+
+}  // namespace lidarad::model
