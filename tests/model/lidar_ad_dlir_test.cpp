@@ -96,9 +96,12 @@ TEST(LidarAdDlir, LossWeightsDiagonalAndPairsByOmega) {
   EXPECT_GT(std::abs(terms.loss.item<double>() - reference_barlow(y, v, 0.1).item<double>()), 1e-6);
 }
 
-TEST(LidarAdDlir, IdenticalViewsHaveNoOnDiagonalLoss) {
+TEST(LidarAdDlir, IdenticalViewsLeaveOnlyTheUnbiasedStdResidual) {
+  // unbiased std with C = y^T v / N gives C_ii = (N - 1) / N, as in R2-Dreamer: each diagonal term is 1/N^2
   const auto y = torch::randn({64, 4}, torch::kDouble);
-  EXPECT_NEAR(dlir_loss(y, y, torch::ones({4}, torch::kDouble), 5e-4).on_diagonal.item<double>(), 0.0, 1e-6);
+  const auto terms = dlir_loss(y, y, torch::ones({4}, torch::kDouble), 5e-4);
+  EXPECT_NEAR(terms.on_diagonal.item<double>(), 4.0 / (64.0 * 64.0), 1e-7);  // std_eps 1e-8 shifts it slightly
+  EXPECT_TRUE(torch::allclose(terms.cross_correlation.diagonal(), torch::full({4}, 63.0 / 64.0, torch::kDouble)));
 }
 
 TEST(LidarAdDlir, RiskWeightsArePositiveWithMeanOne) {
