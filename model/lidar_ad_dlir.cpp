@@ -17,20 +17,27 @@ torch::Tensor flatten_rows(const torch::Tensor& x) { return x.reshape({-1, x.siz
 }  // namespace
 
 void DlirOptions::validate() const {
-  require_at_least(units, 1, "units");
+  require_at_least(units, 0, "units");
   require_at_least(encoder_layers, 1, "encoder_layers");
   require_at_least(interaction_layers, 0, "interaction_layers");
   require_at_least(fuse_layers, 0, "fuse_layers");
-  require_at_least(proj_dim, 1, "proj_dim");
+  require_at_least(proj_dim, 0, "proj_dim");
   if (!(lambda_off >= 0.0)) throw std::invalid_argument("DlirOptions: lambda_off must be >= 0");
   if (!(loss_scale >= 0.0)) throw std::invalid_argument("DlirOptions: loss_scale must be >= 0");
   if (!(std_eps > 0.0)) throw std::invalid_argument("DlirOptions: std_eps must be > 0");
+}
+
+DlirOptions DlirOptions::resolved(int64_t default_units) const {
+  DlirOptions o = *this;
+  if (o.units == 0) o.units = static_cast<int>(default_units);
+  return o;
 }
 
 DlirEncoderImpl::DlirEncoderImpl(const ObservationSpec& spec, const DlirOptions& options,
                                  const RiskOptions& risk_options)
     : obs_dim_(spec.dim()), options_(options), risk_(spec, risk_options) {
   options_.validate();
+  if (options_.units < 1) throw std::invalid_argument("DlirEncoder: options.units must be > 0 (use DlirOptions::resolved)");
   ego_ = spec.group("ego");
   nav_ = spec.group("navigation");
   lidar_ = spec.group("lidar");
@@ -133,9 +140,10 @@ DlirLossImpl::DlirLossImpl(int64_t feat_dim, int64_t embed_dim, int64_t risk_dim
   if (feat_dim <= 0 || embed_dim <= 0 || risk_dim <= 0) {
     throw std::invalid_argument("DlirLoss: feat_dim, embed_dim and risk_dim must be positive");
   }
-  proj_state_ = torch::nn::Linear(torch::nn::LinearOptions(feat_dim, options_.proj_dim).bias(false));
-  proj_embedding_ = torch::nn::Linear(torch::nn::LinearOptions(embed_dim, options_.proj_dim).bias(false));
-  weight_head_ = torch::nn::Linear(torch::nn::LinearOptions(risk_dim, options_.proj_dim).bias(true));
+  const int64_t proj = options_.proj_dim > 0 ? options_.proj_dim : embed_dim;
+  proj_state_ = torch::nn::Linear(torch::nn::LinearOptions(feat_dim, proj).bias(false));
+  proj_embedding_ = torch::nn::Linear(torch::nn::LinearOptions(embed_dim, proj).bias(false));
+  weight_head_ = torch::nn::Linear(torch::nn::LinearOptions(risk_dim, proj).bias(true));
   lidar_ad_init_linear(proj_state_);
   lidar_ad_init_linear(proj_embedding_);
   lidar_ad_init_linear(weight_head_);

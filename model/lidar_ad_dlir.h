@@ -24,22 +24,27 @@
 namespace lidarad::model {
 
 /// Sizes and loss constants of DLIR. Defaults: R2-Dreamer's lambda_off 5e-4 and scale 0.05; the
-/// widths follow DreamerV3's size12m (units 256); the layer counts are this project's choice
-/// ("lightweight encoders": 2 layers per group instead of DreamerV3's 3 for its single encoder).
+/// width follows the agent's size preset (units = 0 inherits WorldModelOptions::units, as the MLP
+/// encoder it replaces does); the layer counts are this project's choice ("lightweight encoders":
+/// 2 layers per group instead of DreamerV3's 3 for its single encoder).
 struct DlirOptions {
-  int units = 256;               ///< width of every DLIR layer; also the size E of e_m, e_risk and e_DLIR
+  int units = 0;                 ///< width of every DLIR layer and size E of e_m, e_risk, e_DLIR; 0: inherit
   int encoder_layers = 2;        ///< [Linear, RMSNorm, SiLU] layers of each E_m and of E_risk (>= 1)
   int interaction_layers = 1;    ///< layers of each psi_mn (0: psi is the identity)
   int fuse_layers = 1;           ///< layers of psi_fuse (0: e_DLIR is the concatenation itself)
-  int proj_dim = 256;            ///< size D of the common space of P_s, P_e and omega
+  int proj_dim = 0;              ///< size D of the common space of P_s, P_e and omega; 0: the size of e_DLIR
   double lambda_off = 5e-4;      ///< off-diagonal weight lambda_off (eq. 20)
   double loss_scale = 0.05;      ///< lambda_DLIR in the world-model loss (eq. 39)
   bool detach_embedding = false; ///< true: v = P_e(sg(e_DLIR)) as R2-Dreamer does; false: both views learn
   bool detach_weights = false;   ///< true: omega is a constant to the loss (W_w, E_risk get no gradient from it)
   double std_eps = 1e-8;         ///< added to the unbiased column std in the standardisation
 
-  /// Throws std::invalid_argument naming the first field out of range.
+  /// Throws std::invalid_argument naming the first field out of range (0 is allowed for units and
+  /// proj_dim; the modules themselves need resolved(), positive sizes).
   void validate() const;
+
+  /// A copy with units = 0 replaced by `default_units` (the world model's units).
+  DlirOptions resolved(int64_t default_units) const;
 
   /// Visits every field as (name, reference) for YAML reading and writing (lidar_ad_options.h).
   template <class Visitor>
@@ -78,7 +83,7 @@ struct DlirOutput {
 };
 
 /// The grouped, gated encoder. The spec must have groups "ego", "navigation" and "lidar" (the
-/// risk descriptor needs their MetaDrive meaning).
+/// risk descriptor needs their MetaDrive meaning); options.units must be > 0 (see resolved()).
 class DlirEncoderImpl : public torch::nn::Module {
  public:
   DlirEncoderImpl(const ObservationSpec& spec, const DlirOptions& options, const RiskOptions& risk_options);
@@ -137,7 +142,8 @@ struct DlirLossOutput {
 /// P_s, P_e and the weight head W_w, b_w of eq. 19-20.
 class DlirLossImpl : public torch::nn::Module {
  public:
-  /// feat_dim: size of feat(s_q); embed_dim: size of e_DLIR; risk_dim: size of e_risk.
+  /// feat_dim: size of feat(s_q); embed_dim: size of e_DLIR; risk_dim: size of e_risk;
+  /// options.proj_dim = 0 projects onto embed_dim dimensions.
   DlirLossImpl(int64_t feat_dim, int64_t embed_dim, int64_t risk_dim, const DlirOptions& options);
 
   /// feat [..., feat_dim], e_dlir [..., embed_dim], e_risk [..., risk_dim] with the same leading

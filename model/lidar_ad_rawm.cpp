@@ -18,15 +18,18 @@ void check_eps(double eps) {
 void RawmOptions::validate() const {
   check_eps(eps);
   if (!(max_residual > 0.0)) throw std::invalid_argument("RawmOptions: max_residual must be > 0");
+  if (act_embed_units < 1 || act_embed_layers < 1) {
+    throw std::invalid_argument("RawmOptions: act_embed_units and act_embed_layers must be >= 1");
+  }
+}
+
+void ResidualActorOptions::validate() const {
+  if (units < 1 || layers < 1) throw std::invalid_argument("ResidualActorOptions: units and layers must be >= 1");
   if (!(min_std > 0.0 && max_std >= min_std)) {
-    throw std::invalid_argument("RawmOptions: expected 0 < min_std <= max_std, got min_std=" +
+    throw std::invalid_argument("ResidualActorOptions: expected 0 < min_std <= max_std, got min_std=" +
                                 std::to_string(min_std) + " max_std=" + std::to_string(max_std));
   }
-  if (actor_units < 1 || actor_layers < 1) throw std::invalid_argument("RawmOptions: actor_units, actor_layers >= 1");
-  if (!(actor_outscale > 0.0)) throw std::invalid_argument("RawmOptions: actor_outscale must be > 0");
-  if (act_embed_units < 1 || act_embed_layers < 1) {
-    throw std::invalid_argument("RawmOptions: act_embed_units, act_embed_layers >= 1");
-  }
+  if (!(outscale > 0.0)) throw std::invalid_argument("ResidualActorOptions: outscale must be > 0");
 }
 
 torch::Tensor rawm_inverse_action(const torch::Tensor& a, double eps) {
@@ -69,13 +72,15 @@ torch::Tensor ResidualPolicy::entropy() const {
   return (torch::log(std) + c).sum(-1);
 }
 
-ResidualActorImpl::ResidualActorImpl(int64_t feat_dim, int64_t action_dim, const RawmOptions& options)
-    : options_(options), action_dim_(action_dim) {
+ResidualActorImpl::ResidualActorImpl(int64_t feat_dim, int64_t action_dim, const RawmOptions& options,
+                                     const ResidualActorOptions& actor)
+    : options_(options), actor_(actor), action_dim_(action_dim) {
   options_.validate();
+  actor_.validate();
   if (feat_dim <= 0 || action_dim <= 0) throw std::invalid_argument("ResidualActor: feat_dim, action_dim > 0");
-  trunk_ = register_module("trunk", LidarAdMlp(feat_dim + action_dim, options_.actor_units, options_.actor_layers));
+  trunk_ = register_module("trunk", LidarAdMlp(feat_dim + action_dim, actor_.units, actor_.layers));
   head_ = torch::nn::Linear(torch::nn::LinearOptions(trunk_->out_dim(), 2 * action_dim).bias(true));
-  lidar_ad_init_linear(head_, options_.actor_outscale);
+  lidar_ad_init_linear(head_, actor_.outscale);
   register_module("head", head_);
 }
 
@@ -87,7 +92,7 @@ ResidualPolicy ResidualActorImpl::forward(const torch::Tensor& feat, const torch
   const auto parts = out.split(action_dim_, -1);
   ResidualPolicy policy;
   policy.mean = torch::tanh(parts[0]);
-  policy.std = (options_.max_std - options_.min_std) * torch::sigmoid(parts[1] + 2.0) + options_.min_std;
+  policy.std = (actor_.max_std - actor_.min_std) * torch::sigmoid(parts[1] + 2.0) + actor_.min_std;
   policy.scale = options_.max_residual;
   return policy;
 }

@@ -16,16 +16,11 @@
 
 namespace lidarad::model {
 
-/// Constants and sizes of RAWM. Defaults: spec/lidar-ad-method.md (eps 1e-4, max_residual 1) and
-/// DreamerV3's bounded-normal policy head (sigma in [0.1, 1], 3 layers x units, outscale 0.01).
+/// Constants of RAWM. Defaults: spec/lidar-ad-method.md (eps 1e-4, max_residual 1); E_act's size is
+/// this project's choice ("a small MLP").
 struct RawmOptions {
   double eps = 1e-4;            ///< clip margin of eq. 21, so |u| <= atanh(1 - eps) ~ 4.95
-  double max_residual = 1.0;    ///< du = max_residual * x with x ~ Normal(tanh(mean), sigma)
-  double min_std = 0.1;         ///< sigma lower bound of the bounded normal (in units of max_residual)
-  double max_std = 1.0;         ///< sigma upper bound
-  int actor_units = 256;        ///< width of the residual actor's layers
-  int actor_layers = 3;         ///< [Linear, RMSNorm, SiLU] layers of the residual actor
-  double actor_outscale = 0.01; ///< init scale of the actor's output layer (DreamerV3 policy outscale)
+  double max_residual = 1.0;    ///< du = max_residual * x, x the bounded-normal policy sample
   int act_embed_units = 64;     ///< width (and output size) of E_act
   int act_embed_layers = 1;     ///< [Linear, RMSNorm, SiLU] layers of E_act (>= 1)
 
@@ -37,14 +32,24 @@ struct RawmOptions {
   void visit(Visitor& v) {
     v("eps", eps);
     v("max_residual", max_residual);
-    v("min_std", min_std);
-    v("max_std", max_std);
-    v("actor_units", actor_units);
-    v("actor_layers", actor_layers);
-    v("actor_outscale", actor_outscale);
     v("act_embed_units", act_embed_units);
     v("act_embed_layers", act_embed_layers);
   }
+};
+
+/// Sizes of the standalone ResidualActor. Inside the WorldModelAgent the residual actor is the
+/// agent's own actor head (its sizes and std range come from WorldModelOptions), fed
+/// [feat; u_{t-1}] through the action-parametrisation hook (model/lidar_ad_agent.h); these are
+/// DreamerV3's policy defaults (3 layers, sigma in [0.1, 1], output init scale 0.01).
+struct ResidualActorOptions {
+  int units = 256;          ///< width of every layer
+  int layers = 3;           ///< [Linear, RMSNorm, SiLU] layers (>= 1)
+  double min_std = 0.1;     ///< sigma lower bound of the bounded normal (in units of max_residual)
+  double max_std = 1.0;     ///< sigma upper bound
+  double outscale = 0.01;   ///< init scale of the output layer
+
+  /// Throws std::invalid_argument naming the first field out of range.
+  void validate() const;
 };
 
 /// u = atanh(clip(a, -1 + eps, 1 - eps)) elementwise (eq. 21).
@@ -90,13 +95,15 @@ struct ResidualPolicy {
 /// The residual actor pi(du | feat, u_prev): MLP on [feat; u_prev] with a bounded-normal head.
 class ResidualActorImpl : public torch::nn::Module {
  public:
-  ResidualActorImpl(int64_t feat_dim, int64_t action_dim, const RawmOptions& options);
+  ResidualActorImpl(int64_t feat_dim, int64_t action_dim, const RawmOptions& options,
+                    const ResidualActorOptions& actor = {});
 
   /// feat [..., feat_dim], u_prev [..., action_dim] -> the du distribution.
   ResidualPolicy forward(const torch::Tensor& feat, const torch::Tensor& u_prev);
 
  private:
   RawmOptions options_;
+  ResidualActorOptions actor_;
   int64_t action_dim_;
   LidarAdMlp trunk_{nullptr};
   torch::nn::Linear head_{nullptr};  // -> [mean, s] per action component

@@ -113,6 +113,8 @@ TEST(LidarAdDlir, RiskWeightsArePositiveWithMeanOne) {
   DlirLoss loss(20, 16, 16, tiny_options());
   const auto out = loss->forward(torch::randn({4, 6, 20}), torch::randn({4, 6, 16}), torch::randn({4, 6, 16}));
   EXPECT_EQ(out.omega.sizes(), (std::vector<int64_t>{8}));
+  DlirLoss inherit(20, 16, 16, DlirOptions{});  // proj_dim 0: D = size of e_DLIR
+  EXPECT_EQ(inherit->forward(torch::randn({5, 20}), torch::randn({5, 16}), torch::randn({5, 16})).omega.size(0), 16);
   EXPECT_NEAR(out.omega.mean().item<float>(), 1.0, 1e-5);
   EXPECT_GT(out.omega.min().item<float>(), 0.0f);
   EXPECT_TRUE(torch::isfinite(out.terms.loss).item<bool>());
@@ -154,6 +156,7 @@ TEST(LidarAdDlir, RejectsBadShapes) {
   EXPECT_THROW(dlir_loss(torch::randn({4, 3}), torch::randn({4, 3}), torch::ones({2}), 1e-3), std::invalid_argument);
   DlirEncoder enc(ObservationSpec::metadrive(), tiny_options(), RiskOptions{});
   EXPECT_THROW(enc->forward(torch::rand({2, 258})), std::invalid_argument);
+  EXPECT_THROW(DlirEncoder(ObservationSpec::metadrive(), DlirOptions{}, RiskOptions{}), std::invalid_argument);
   auto bad = tiny_options();
   bad.encoder_layers = 0;
   EXPECT_THROW(DlirEncoder(ObservationSpec::metadrive(), bad, RiskOptions{}), std::invalid_argument);

@@ -52,7 +52,9 @@ TEST(LidarAdOptions, PartialYamlKeepsDefaults) {
   const auto o = lidar_ad_options_from_yaml_string("arc: {horizon: 5}\n");
   EXPECT_EQ(o.arc.horizon, 5);
   EXPECT_DOUBLE_EQ(o.arc.temperature, 0.1);
-  EXPECT_EQ(o.dlir.units, 256);
+  EXPECT_EQ(o.dlir.units, 0);  // inherit the world model's units
+  EXPECT_EQ(o.dlir.resolved(128).units, 128);
+  EXPECT_EQ(lidar_ad_options_from_yaml_string("dlir: {units: 48}").dlir.resolved(128).units, 48);
   EXPECT_EQ(lidar_ad_options_from_yaml_string("").arc.horizon, 10);
 }
 

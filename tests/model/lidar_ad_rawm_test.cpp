@@ -70,10 +70,11 @@ TEST(LidarAdRawm, AdvanceCarriesUAsTheExecutedActionWould) {
 TEST(LidarAdRawm, ResidualActorHeadIsBoundedNormal) {
   torch::manual_seed(0);
   RawmOptions o;
-  o.actor_units = 16;
-  o.actor_layers = 2;
   o.max_residual = 2.0;
-  ResidualActor actor(10, 2, o);
+  ResidualActorOptions a;
+  a.units = 16;
+  a.layers = 2;
+  ResidualActor actor(10, 2, o, a);
   const auto feat = torch::randn({4, 3, 10});
   const auto u_prev = torch::randn({4, 3, 2});
   const auto pi = actor->forward(feat, u_prev);
@@ -98,10 +99,10 @@ TEST(LidarAdRawm, ResidualActorHeadIsBoundedNormal) {
 
 TEST(LidarAdRawm, ActorGradientFlowsThroughLogProb) {
   torch::manual_seed(1);
-  RawmOptions o;
-  o.actor_units = 8;
-  o.actor_layers = 1;
-  ResidualActor actor(6, 2, o);
+  ResidualActorOptions a;
+  a.units = 8;
+  a.layers = 1;
+  ResidualActor actor(6, 2, RawmOptions{}, a);
   const auto pi = actor->forward(torch::randn({5, 6}), torch::zeros({5, 2}));
   const auto du = pi.sample().detach();
   (-(pi.log_prob(du).mean() + 1e-3 * pi.entropy().mean())).backward();
@@ -129,9 +130,9 @@ TEST(LidarAdRawm, RejectsBadOptions) {
   RawmOptions o;
   o.eps = 0.0;
   EXPECT_THROW(o.validate(), std::invalid_argument);
-  o = RawmOptions{};
-  o.min_std = 2.0;
-  EXPECT_THROW(o.validate(), std::invalid_argument);
+  ResidualActorOptions a;
+  a.min_std = 2.0;
+  EXPECT_THROW(a.validate(), std::invalid_argument);
   EXPECT_THROW(rawm_inverse_action(torch::zeros({2}), 1.5), std::invalid_argument);
 }
 
