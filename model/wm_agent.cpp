@@ -1,0 +1,568 @@
+#include "model/wm_agent.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+
+#include "model/checkpoint.h"
+
+namespace lidarad::model::wm {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::vector<torch::Tensor> params_of(const torch::nn::Module& m) { return m.parameters(true); }
+
+void append(std::vector<torch::Tensor>* out, const std::vector<torch::Tensor>& more) {
+  out->insert(out->end(), more.begin(), more.end());
+}
+
+torch::Device resolve_device(const std::string& name) {
+  if (name == "cuda") {
+    if (!torch::cuda::is_available()) {
+      throw std::invalid_argument("WorldModelAgent: device 'cuda' requested but this LibTorch has no usable CUDA device");
+    }
+    return torch::Device(torch::kCUDA);
+  }
+  return torch::Device(torch::kCPU);
+}
+
+// builds the default modules of the method where no hook is given
+std::shared_ptr<RepresentationLossModule> default_representation(const WorldModelOptions& o, const HookContext& ctx) {
+  if (o.method == "dreamerv3") {
+    return std::make_shared<DecoderLoss>(ctx.feat_dim, ctx.spec->dim(), o.units, o.decoder_layers, o.scale_rec);
+  }
+  return std::make_shared<BarlowLoss>(ctx.feat_dim, ctx.embed_dim, o.barlow_lambda, o.scale_barlow);
+}
+
+}  // namespace
+
+WorldModelAgent::WorldModelAgent(const ObservationSpec& spec, const WorldModelOptions& options, WorldModelHooks hooks)
+    : spec_(spec),
+      options_(options),
+      hooks_(std::move(hooks)),
+      device_(resolve_device(options.device)),
+      replay_(ReplayOptions{options.replay_capacity, spec.dim(), spec.action_dim, options.seed}),
+      retnorm_(options.retnorm_rate) {
+  options_.validate();
+  if (spec.dim() <= 0 || spec.action_dim <= 0) {
+    throw std::invalid_argument("WorldModelAgent: the observation spec needs groups and action_dim > 0");
+  }
+  torch::manual_seed(options_.seed);
+  const auto& o = options_;
+  const int64_t a_dim = spec.action_dim;
+
+  // build the modules in dependency order: encoder, transition input, RSSM, losses, heads
+  nets_ = WorldModelNets();
+  HookContext ctx;
+  ctx.spec = &spec_;
+  ctx.options = &options_;
+  ctx.action_dim = a_dim;
+  auto& n = *nets_;
+  n.encoder = hooks_.make_encoder ? hooks_.make_encoder(ctx)
+                                  : std::make_shared<MlpEncoder>(spec.dim(), o.units, o.encoder_layers);
+  if (!n.encoder) throw std::invalid_argument("WorldModelAgent: make_encoder returned null");
+  n.register_module("encoder", n.encoder);
+  ctx.embed_dim = n.encoder->embed_dim();
+  n.transition = hooks_.make_transition_input ? hooks_.make_transition_input(ctx)
+                                              : std::make_shared<ActionTransitionInput>(a_dim);
+  if (!n.transition) throw std::invalid_argument("WorldModelAgent: make_transition_input returned null");
+  n.register_module("transition", n.transition);
+  ctx.transition_dim = n.transition->dim();
+
+  RssmOptions ro;
+  ro.deter = o.deter;
+  ro.hidden = o.hidden;
+  ro.stoch = o.stoch;
+  ro.classes = o.classes;
+  ro.blocks = o.blocks;
+  ro.embed_dim = ctx.embed_dim;
+  ro.transition_dim = ctx.transition_dim;
+  ro.unimix = o.unimix;
+  n.rssm = n.register_module("rssm", Rssm(ro));
+  ctx.feat_dim = ro.feat_dim();
+
+  n.representation =
+      hooks_.make_representation_loss ? hooks_.make_representation_loss(ctx) : default_representation(o, ctx);
+  if (n.representation) n.register_module("representation", n.representation);
+  for (size_t i = 0; i < hooks_.make_extra_losses.size(); ++i) {
+    auto m = hooks_.make_extra_losses[i](ctx);
+    if (!m) throw std::invalid_argument("WorldModelAgent: an extra-loss factory returned null");
+    n.extra_losses.push_back(n.register_module("extra_loss" + std::to_string(i), m));
+  }
+
+  action_param_ = hooks_.action_parametrisation ? hooks_.action_parametrisation : std::make_shared<AbsoluteActions>();
+  const int64_t actor_in = ctx.feat_dim + action_param_->context_dim(a_dim);
+  const int64_t bins = twohot_.num_bins();
+  n.reward = n.register_module("reward", MlpHead(ctx.feat_dim, o.units, o.reward_layers, bins, 0.0));
+  n.cont = n.register_module("cont", MlpHead(ctx.feat_dim, o.units, o.continue_layers, 1, 1.0));
+  n.actor = n.register_module("actor", MlpHead(actor_in, o.units, o.actor_layers, 2 * a_dim, 0.01));
+  n.critic = n.register_module("critic", MlpHead(ctx.feat_dim, o.units, o.critic_layers, bins, 0.0));
+  slow_critic_ = MlpHead(ctx.feat_dim, o.units, o.critic_layers, bins, 0.0);
+
+  nets_->to(device_);
+  slow_critic_->to(device_);
+  {
+    torch::NoGradGuard no_grad;
+    const auto src = nets_->critic->parameters();
+    auto dst = slow_critic_->parameters();
+    for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
+    for (auto& p : dst) p.requires_grad_(false);
+  }
+
+  // one optimiser over every trainable module, as in current DreamerV3
+  auto params = world_model_parameters();
+  append(&params, actor_parameters());
+  append(&params, critic_parameters());
+  optimizer_ = std::make_unique<WorldModelOptimizer>(params, o.optimizer);
+  begin_episode();
+}
+
+std::string WorldModelAgent::name() const { return hooks_.name.empty() ? options_.method : hooks_.name; }
+
+std::vector<torch::Tensor> WorldModelAgent::world_model_parameters() const {
+  const auto& n = *nets_;
+  std::vector<torch::Tensor> p;
+  append(&p, params_of(*n.encoder));
+  append(&p, params_of(*n.transition));
+  append(&p, params_of(*n.rssm));
+  if (n.representation) append(&p, params_of(*n.representation));
+  for (const auto& m : n.extra_losses) append(&p, params_of(*m));
+  append(&p, params_of(*n.reward));
+  append(&p, params_of(*n.cont));
+  return p;
+}
+
+std::vector<torch::Tensor> WorldModelAgent::actor_parameters() const { return params_of(*nets_->actor); }
+
+std::vector<torch::Tensor> WorldModelAgent::critic_parameters() const { return params_of(*nets_->critic); }
+
+torch::Tensor WorldModelAgent::policy_input(const torch::Tensor& feat, const torch::Tensor& prev_action) const {
+  if (action_param_->context_dim(spec_.action_dim) == 0) return feat;
+  return torch::cat({feat, action_param_->context(prev_action)}, -1);
+}
+
+BoundedNormal WorldModelAgent::policy(const torch::Tensor& input) {
+  return BoundedNormal::from_head(nets_->actor(input), options_.actor_min_std, options_.actor_max_std);
+}
+
+// ---- acting ---------------------------------------------------------------------------------
+
+void WorldModelAgent::begin_episode() {
+  policy_state_ = nets_->rssm->initial(1, device_);
+  const auto opts = torch::TensorOptions().dtype(torch::kFloat32).device(device_);
+  prev_input_ = torch::zeros({1, nets_->transition->dim()}, opts);
+  prev_action_ = torch::zeros({1, spec_.action_dim}, opts);
+  policy_first_ = true;
+  replay_in_episode_ = false;
+}
+
+ActOutput WorldModelAgent::act(const std::vector<float>& obs, bool explore) {
+  if (static_cast<int>(obs.size()) != spec_.dim()) {
+    throw std::invalid_argument("WorldModelAgent::act: expected an observation of " + std::to_string(spec_.dim()) +
+                                " values, got " + std::to_string(obs.size()));
+  }
+  torch::NoGradGuard no_grad;
+  const auto x = torch::from_blob(const_cast<float*>(obs.data()), {1, spec_.dim()}, torch::kFloat32).to(device_, false, true);
+  const auto first = torch::full({1}, policy_first_ ? 1.0f : 0.0f, x.options());
+  if (policy_first_) prev_action_.zero_();
+  const auto enc = nets_->encoder->encode(x);
+  auto step = nets_->rssm->obs_step(policy_state_, prev_input_, enc.embed, first, explore);
+  const auto feat = nets_->rssm->feat(step.post);
+  const auto dist = policy(policy_input(feat, prev_action_));
+  const auto sample = explore ? dist.sample() : dist.mode();
+  auto composed = action_param_->compose(sample, prev_action_);
+  auto a_cpu = composed.action.to(torch::kCPU, torch::kFloat64);
+  auto r_cpu = composed.residual.to(torch::kCPU, torch::kFloat64);
+  if (!torch::isfinite(a_cpu).all().item<bool>() || !torch::isfinite(r_cpu).all().item<bool>()) {
+    // guard (spec §5 pitfall 3): never hand a NaN to the env or the RSSM
+    ++num_nonfinite_actions_;
+    composed.action = torch::zeros_like(composed.action);
+    composed.residual = torch::zeros_like(composed.residual);
+    a_cpu.zero_();
+    r_cpu.zero_();
+  }
+  prev_input_ = nets_->transition->embed(composed.action, composed.residual);
+  prev_action_ = composed.action;
+  policy_state_ = step.post;
+  policy_first_ = false;
+
+  ActOutput out;
+  const double lo = spec_.action_bounds.low, hi = spec_.action_bounds.high;
+  const auto* pa = a_cpu.data_ptr<double>();
+  const auto* pr = r_cpu.data_ptr<double>();
+  for (int i = 0; i < Action::kDim && i < spec_.action_dim; ++i) {
+    out.raw[i] = pa[i];
+    out.residual[i] = pr[i];
+  }
+  out.action = Action{std::clamp(out.raw[0], lo, hi), std::clamp(out.raw[1], lo, hi)};
+  return out;
+}
+
+// ---- replay ---------------------------------------------------------------------------------
+
+void WorldModelAgent::add_replay_step(const std::vector<float>& obs, const ActOutput* act, float reward, bool first,
+                                      bool last, bool terminal) {
+  ReplayStep s;
+  s.obs = obs;
+  s.action.assign(static_cast<size_t>(spec_.action_dim), 0.0f);
+  s.residual.assign(static_cast<size_t>(spec_.action_dim), 0.0f);
+  if (act) {
+    for (int i = 0; i < spec_.action_dim && i < Action::kDim; ++i) {
+      s.action[i] = static_cast<float>(act->raw[i]);
+      s.residual[i] = static_cast<float>(act->residual[i]);
+    }
+  }
+  s.reward = reward;
+  s.is_first = first;
+  s.is_last = last;
+  s.is_terminal = terminal;
+  replay_.add(s);
+}
+
+void WorldModelAgent::observe(const Transition& tr) {
+  const bool first = !replay_in_episode_;
+  add_replay_step(tr.obs, &tr.act, first ? 0.0f : replay_pending_reward_, first, false, false);
+  replay_in_episode_ = true;
+  replay_pending_reward_ = static_cast<float>(tr.reward);
+  if (tr.terminated || tr.truncated) {
+    // the final observation closes the episode in DreamerV3's layout
+    add_replay_step(tr.next_obs, nullptr, replay_pending_reward_, false, true, tr.terminated);
+    replay_in_episode_ = false;
+  }
+  ++policy_steps_;
+  ++pending_steps_;
+}
+
+// ---- training -------------------------------------------------------------------------------
+
+WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
+  const auto& o = options_;
+  auto& n = *nets_;
+  auto& rssm = n.rssm;
+  const int64_t b = batch.obs.size(0), t_len = batch.obs.size(1), a_dim = spec_.action_dim;
+  const int64_t num = b * t_len;
+  WorldModelLosses out;
+  auto metric = [&out](const std::string& name, const torch::Tensor& v) {
+    out.metrics.push_back({name, v.detach().item<double>()});
+  };
+
+  // world model: encoder, posterior pass, KL, reward, continue, representation, extras
+  auto t0 = Clock::now();
+  const auto obs_flat = batch.obs.reshape({num, -1});
+  const auto enc = n.encoder->encode(obs_flat);
+  const auto embed = enc.embed.reshape({b, t_len, -1});
+  const auto trans = n.transition->embed(batch.action.reshape({num, a_dim}), batch.residual.reshape({num, a_dim}))
+                         .reshape({b, t_len, -1});
+  const auto states = rssm->observe(embed, shift_transition_inputs(trans), batch.is_first,
+                                    rssm->initial(b, batch.obs.device()), true);
+  const auto post_feat = rssm->feat(states.post);  // [B, T, F]
+  const auto dyn = free_bits(categorical_kl(states.post.logits.detach(), states.prior.logits), o.free_nats).mean();
+  const auto rep = free_bits(categorical_kl(states.post.logits, states.prior.logits.detach()), o.free_nats).mean();
+  const auto rew = twohot_.loss(n.reward(post_feat), batch.reward).mean();
+  const auto con_target = (1.0 - batch.is_terminal) * o.gamma;
+  const auto con = -Bernoulli{n.cont(post_feat).squeeze(-1)}.log_prob(con_target).mean();
+  auto wm = o.scale_dyn * dyn + o.scale_rep * rep + o.scale_rew * rew + o.scale_con * con;
+  metric("wm/dyn", dyn);
+  metric("wm/rep", rep);
+  metric("wm/reward", rew);
+  metric("wm/continue", con);
+  const auto post_feat_flat = post_feat.reshape({num, -1});
+  if (n.representation) {
+    for (const auto& term : n.representation->compute({post_feat_flat, &enc, obs_flat})) {
+      wm = wm + term.scale * term.value;
+      metric(term.name, term.value);
+    }
+  }
+  for (const auto& extra : n.extra_losses) {
+    for (const auto& term : extra->compute({&states, trans, batch.is_first, &enc, rssm})) {
+      wm = wm + term.scale * term.value;
+      metric(term.name, term.value);
+    }
+  }
+  timings_.world_model_forward = seconds_since(t0);
+
+  // imagination from every posterior state, no gradient into the world model
+  t0 = Clock::now();
+  const int64_t h_len = o.horizon;
+  std::vector<torch::Tensor> feats, inputs, samples;
+  {
+    torch::NoGradGuard no_grad;
+    auto state = states.post.flatten_time().detach();
+    // a_{t-1} at each start: the previous replayed action, zero at an episode start
+    auto prev_action =
+        (shift_transition_inputs(batch.action) * (1.0 - batch.is_first).unsqueeze(-1)).reshape({num, a_dim});
+    feats.push_back(rssm->feat(state));
+    for (int64_t k = 0; k < h_len; ++k) {
+      auto pin = policy_input(feats.back(), prev_action);
+      const auto x = policy(pin).sample();
+      const auto composed = action_param_->compose(x, prev_action);
+      state = rssm->imagine_step(state, n.transition->embed(composed.action, composed.residual), true);
+      inputs.push_back(pin);
+      samples.push_back(x);
+      feats.push_back(rssm->feat(state));
+      prev_action = composed.action;
+    }
+  }
+  const auto feat_seq = torch::stack(feats, 0);  // [H+1, N, F], no gradient
+  timings_.imagination = seconds_since(t0);
+
+  // returns, actor, critic and replay value losses
+  t0 = Clock::now();
+  using torch::indexing::Slice;
+  torch::Tensor rew_im, con_im, v_slow, v_slow_rep;
+  {
+    torch::NoGradGuard no_grad;
+    const auto tail = feat_seq.index({Slice(1, torch::indexing::None)});
+    rew_im = twohot_.mean(n.reward(tail));                                     // [H, N]
+    const auto con_start = ((1.0 - batch.is_terminal.reshape({1, num})) * o.gamma);
+    con_im = torch::cat({con_start, torch::sigmoid(n.cont(tail).squeeze(-1))}, 0);  // [H+1, N]
+    v_slow = twohot_.mean(slow_critic_(feat_seq.index({Slice(0, h_len)})));     // [H, N]
+    v_slow_rep = twohot_.mean(slow_critic_(post_feat.detach()));               // [B, T]
+  }
+  const auto critic_logits = n.critic(feat_seq);            // [H+1, N, K]
+  const auto value = twohot_.mean(critic_logits).detach();  // [H+1, N]
+  std::vector<torch::Tensor> ret(static_cast<size_t>(h_len));
+  {
+    torch::NoGradGuard no_grad;
+    auto next = value[h_len];
+    for (int64_t k = h_len - 1; k >= 0; --k) {
+      next = rew_im[k] + con_im[k + 1] * ((1.0 - o.lambda) * value[k + 1] + o.lambda * next);
+      ret[static_cast<size_t>(k)] = next;
+    }
+  }
+  const auto returns = torch::stack(ret, 0);                                        // [H, N]
+  const auto weight = torch::cumprod(con_im, 0).index({Slice(0, h_len)}).detach();  // [H, N]
+  if (torch::isfinite(returns).all().item<bool>()) retnorm_.update(returns);
+  const auto adv = ((returns - value.index({Slice(0, h_len)})) / retnorm_.scale()).detach();
+  const auto dist = policy(torch::stack(inputs, 0));
+  const auto logp = dist.log_prob(torch::stack(samples, 0));
+  const auto ent = dist.entropy();
+  const auto actor_loss = (-weight * (logp * adv + o.entropy * ent)).mean();
+  const auto logits_h = critic_logits.index({Slice(0, h_len)});
+  const auto critic_loss =
+      (weight * (twohot_.loss(logits_h, returns) + o.slowreg * twohot_.loss(logits_h, v_slow))).mean();
+
+  // replay value loss: lambda-return on the real sequence bootstrapped with the imagined R_0
+  const auto boot = returns[0].reshape({b, t_len}).detach();
+  std::vector<torch::Tensor> rep_ret(static_cast<size_t>(t_len - 1));
+  {
+    torch::NoGradGuard no_grad;
+    auto next = boot.select(1, t_len - 1);
+    for (int64_t k = t_len - 2; k >= 0; --k) {
+      const auto live = (1.0 - batch.is_terminal.select(1, k + 1)) * o.gamma;
+      const auto cont = (1.0 - batch.is_last.select(1, k + 1)) * o.lambda;
+      next = batch.reward.select(1, k + 1) + live * ((1.0 - cont) * boot.select(1, k + 1) + cont * next);
+      rep_ret[static_cast<size_t>(k)] = next;
+    }
+  }
+  const auto rep_returns = torch::stack(rep_ret, 1);                                     // [B, T-1]
+  const auto rep_weight = (1.0 - batch.is_last.index({Slice(), Slice(0, t_len - 1)}));   // [B, T-1]
+  const auto rep_logits = n.critic(post_feat.index({Slice(), Slice(0, t_len - 1)}));     // [B, T-1, K]
+  const auto repval_loss =
+      (rep_weight * (twohot_.loss(rep_logits, rep_returns) +
+                     o.slowreg * twohot_.loss(rep_logits, v_slow_rep.index({Slice(), Slice(0, t_len - 1)}))))
+          .mean();
+  timings_.actor_critic = seconds_since(t0);
+
+  out.world_model = wm;
+  out.actor = o.scale_policy * actor_loss;
+  out.critic = o.scale_value * critic_loss;
+  out.repval = o.scale_repval * repval_loss;
+  out.total = out.world_model + out.actor + out.critic + out.repval;
+  metric("wm/loss", wm);
+  metric("actor/loss", actor_loss);
+  metric("actor/entropy", ent.mean());
+  metric("critic/loss", critic_loss);
+  metric("critic/repval", repval_loss);
+  metric("critic/value_mean", value.mean());
+  metric("returns/mean", returns.mean());
+  out.metrics.push_back({"returns/lo", retnorm_.lo()});
+  out.metrics.push_back({"returns/hi", retnorm_.hi()});
+  return out;
+}
+
+void WorldModelAgent::update_slow_critic() {
+  torch::NoGradGuard no_grad;
+  const auto src = nets_->critic->parameters();
+  auto dst = slow_critic_->parameters();
+  const double r = options_.slow_rate;
+  for (size_t i = 0; i < src.size(); ++i) dst[i].mul_(1.0 - r).add_(src[i], r);
+}
+
+bool WorldModelAgent::train_step(const ReplayBatch& batch, std::vector<UpdateDatum>* metrics) {
+  nets_->train();
+  optimizer_->zero_grad();
+  auto losses = compute_losses(batch);
+  if (!std::isfinite(losses.total.item<double>())) {
+    ++num_skipped_;
+    return false;
+  }
+  auto t0 = Clock::now();
+  losses.total.backward();
+  timings_.backward = seconds_since(t0);
+  // a non-finite gradient anywhere skips the whole update
+  double sq = 0.0;
+  for (const auto& p : nets_->parameters()) {
+    if (p.grad().defined()) sq += p.grad().pow(2).sum().item<double>();
+  }
+  if (!std::isfinite(sq)) {
+    optimizer_->zero_grad();
+    ++num_skipped_;
+    return false;
+  }
+  t0 = Clock::now();
+  optimizer_->step();
+  ++num_updates_;
+  if (num_updates_ % options_.slow_every == 0) update_slow_critic();
+  timings_.optimizer = seconds_since(t0);
+  if (metrics) {
+    *metrics = std::move(losses.metrics);
+    metrics->push_back({"opt/grad_norm", std::sqrt(sq)});
+    metrics->push_back({"opt/lr", optimizer_->current_lr()});
+  }
+  return true;
+}
+
+UpdateResult WorldModelAgent::update() {
+  UpdateResult result;
+  const int64_t bt = options_.batch * options_.length;
+  if (replay_.size() < bt) {
+    // training starts once the replay holds B*T steps; no credit is banked before that
+    pending_steps_ = 0;
+    return result;
+  }
+  credit_ += static_cast<double>(pending_steps_) * options_.train_ratio / static_cast<double>(bt);
+  pending_steps_ = 0;
+  const auto due = static_cast<int64_t>(std::floor(credit_));
+  credit_ -= static_cast<double>(due);
+  std::map<std::string, std::pair<double, int>> sums;
+  std::vector<std::string> order;
+  for (int64_t i = 0; i < due; ++i) {
+    auto batch = replay_.sample(options_.batch, options_.length, device_);
+    std::vector<UpdateDatum> m;
+    if (!train_step(batch, &m)) {
+      ++result.num_skipped_nonfinite;
+      continue;
+    }
+    ++result.num_updates;
+    for (const auto& d : m) {
+      if (!sums.count(d.name)) order.push_back(d.name);
+      sums[d.name].first += d.value;
+      sums[d.name].second += 1;
+    }
+  }
+  for (const auto& name : order) result.metrics.push_back({name, sums[name].first / sums[name].second});
+  if (result.num_updates + result.num_skipped_nonfinite > 0) {
+    result.metrics.push_back({"train/updates_total", static_cast<double>(num_updates_)});
+    result.metrics.push_back({"train/skipped_total", static_cast<double>(num_skipped_)});
+    result.metrics.push_back({"act/nonfinite_total", static_cast<double>(num_nonfinite_actions_)});
+  }
+  return result;
+}
+
+// ---- checkpoints ----------------------------------------------------------------------------
+
+void WorldModelAgent::save(const std::string& dir) const {
+  std::filesystem::create_directories(dir);
+  torch::serialize::OutputArchive a;
+  {
+    const auto cfg = options_.to_yaml() + "\nagent_name: " + name() + "\n";
+    auto t = torch::empty({static_cast<int64_t>(cfg.size())}, torch::kUInt8);
+    std::memcpy(t.data_ptr(), cfg.data(), cfg.size());
+    a.write("config", t);
+  }
+  torch::serialize::OutputArchive nets_a, slow_a;
+  nets_->save(nets_a);
+  slow_critic_->save(slow_a);
+  a.write("nets", nets_a);
+  a.write("slow_critic", slow_a);
+  optimizer_->save(a, "opt/");
+  retnorm_.save(a, "retnorm/");
+  write_torch_rng(a, "torch_rng");
+  write_counter(a, "num_updates", num_updates_);
+  write_counter(a, "num_skipped", num_skipped_);
+  write_counter(a, "policy_steps", policy_steps_);
+  write_counter(a, "pending_steps", pending_steps_);
+  write_counter(a, "nonfinite_actions", num_nonfinite_actions_);
+  a.write("credit", torch::tensor({credit_}, torch::kFloat64));
+  a.write("policy/deter", policy_state_.deter.cpu());
+  a.write("policy/stoch", policy_state_.stoch.cpu());
+  a.write("policy/logits", policy_state_.logits.cpu());
+  a.write("policy/prev_input", prev_input_.cpu());
+  a.write("policy/prev_action", prev_action_.cpu());
+  write_counter(a, "policy/first", policy_first_ ? 1 : 0);
+  write_counter(a, "replay/in_episode", replay_in_episode_ ? 1 : 0);
+  a.write("replay/pending_reward", torch::tensor({static_cast<double>(replay_pending_reward_)}, torch::kFloat64));
+  save_archive_atomically(a, dir + "/agent.pt");
+  torch::serialize::OutputArchive r;
+  replay_.save(r, "replay/");
+  save_archive_atomically(r, dir + "/replay.pt");
+}
+
+void WorldModelAgent::load(const std::string& dir) {
+  torch::serialize::InputArchive a;
+  load_archive(a, dir + "/agent.pt");
+  try {
+    torch::Tensor cfg_t;
+    a.read("config", cfg_t);
+    const std::string cfg(reinterpret_cast<const char*>(cfg_t.data_ptr()), static_cast<size_t>(cfg_t.numel()));
+    const auto expected = options_.to_yaml() + "\nagent_name: " + name() + "\n";
+    if (cfg != expected) {
+      throw std::runtime_error("WorldModelAgent::load: " + dir +
+                               "/agent.pt was written by an agent with different options or name");
+    }
+    torch::serialize::InputArchive nets_a, slow_a;
+    a.read("nets", nets_a);
+    a.read("slow_critic", slow_a);
+    nets_->load(nets_a);
+    slow_critic_->load(slow_a);
+    nets_->to(device_);
+    slow_critic_->to(device_);
+    optimizer_->load(a, "opt/");
+    retnorm_.load(a, "retnorm/");
+    read_torch_rng(a, "torch_rng");
+    num_updates_ = read_counter(a, "num_updates");
+    num_skipped_ = read_counter(a, "num_skipped");
+    policy_steps_ = read_counter(a, "policy_steps");
+    pending_steps_ = read_counter(a, "pending_steps");
+    num_nonfinite_actions_ = read_counter(a, "nonfinite_actions");
+    torch::Tensor t;
+    a.read("credit", t);
+    credit_ = t.item<double>();
+    a.read("policy/deter", t);
+    policy_state_.deter = t.to(device_);
+    a.read("policy/stoch", t);
+    policy_state_.stoch = t.to(device_);
+    a.read("policy/logits", t);
+    policy_state_.logits = t.to(device_);
+    a.read("policy/prev_input", t);
+    prev_input_ = t.to(device_);
+    a.read("policy/prev_action", t);
+    prev_action_ = t.to(device_);
+    policy_first_ = read_counter(a, "policy/first") != 0;
+    replay_in_episode_ = read_counter(a, "replay/in_episode") != 0;
+    a.read("replay/pending_reward", t);
+    replay_pending_reward_ = static_cast<float>(t.item<double>());
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("WorldModelAgent::load: corrupt checkpoint " + dir + "/agent.pt: " +
+                             e.what_without_backtrace());
+  }
+  torch::serialize::InputArchive r;
+  load_archive(r, dir + "/replay.pt");
+  try {
+    replay_.load(r, "replay/");
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("WorldModelAgent::load: corrupt replay " + dir + "/replay.pt: " + e.what_without_backtrace());
+  }
+}
+
+}  // namespace lidarad::model::wm

@@ -1,0 +1,189 @@
+// The world-model agent: current DreamerV3 ("dreamerv3") and R2-Dreamer ("r2dreamer") on the
+// flat vector observation, with hooks for LIDAR-AD (docs/world-model.md).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+#include <yaml-cpp/yaml.h>
+
+#include "core/observation_spec.h"
+#include "model/agent.h"
+#include "model/wm_heads.h"
+#include "model/wm_hooks.h"
+#include "model/wm_nn.h"
+#include "model/wm_optim.h"
+#include "model/wm_replay.h"
+#include "model/wm_rssm.h"
+
+namespace lidarad::model::wm {
+
+/// Every setting of a world-model agent. Defaults: current DreamerV3 / R2-Dreamer
+/// (spec/world-model-agents.md §1-2) with the "cpu" size preset.
+struct WorldModelOptions {
+  std::string method = "dreamerv3";  ///< "dreamerv3" (decoder) or "r2dreamer" (Barlow, no decoder)
+  std::string size = "cpu";          ///< preset that filled the sizes below: cpu, size1m, size12m, deter512
+
+  // sizes (set by the preset; explicit keys override it)
+  int64_t deter = 256;    ///< GRU state D
+  int64_t hidden = 128;   ///< RSSM layer width
+  int64_t units = 128;    ///< width of every MLP (encoder, decoder, heads); E = units
+  int64_t stoch = 32;     ///< categorical latents S
+  int64_t classes = 8;    ///< classes per latent C
+  int64_t blocks = 8;     ///< GRU blocks G
+  int encoder_layers = 3, decoder_layers = 3, reward_layers = 1, continue_layers = 1;
+  int actor_layers = 3, critic_layers = 3;
+  double unimix = 0.01;   ///< latent uniform mixture
+
+  // schedule
+  double train_ratio = 512.0;       ///< replayed steps per policy step; updates/step = ratio / (B*T)
+  int64_t batch = 16;               ///< B, sequences per update
+  int64_t length = 64;              ///< T, steps per sequence
+  int64_t replay_capacity = 500000; ///< steps
+
+  // imagination and returns
+  int64_t horizon = 15;              ///< imagined steps H
+  double gamma = 1.0 - 1.0 / 333.0;  ///< discount (learned inside the continue target, contdisc)
+  double lambda = 0.95;              ///< lambda-return mixing
+  double entropy = 3e-4;             ///< actor entropy bonus eta
+  double actor_min_std = 0.1, actor_max_std = 1.0;  ///< bounded-normal std range
+  double retnorm_rate = 0.01;        ///< EMA rate of the 5th / 95th return percentiles
+  double slow_rate = 0.02;           ///< slow critic EMA rate
+  int64_t slow_every = 1;            ///< slow critic update period (updates)
+  double slowreg = 1.0;              ///< weight of the slow-critic regulariser in value losses
+
+  // world-model loss
+  double free_nats = 1.0;       ///< free bits per step (after summing over latents)
+  double barlow_lambda = 5e-4;  ///< off-diagonal weight of the Barlow loss
+
+  // loss scales
+  double scale_rec = 1.0, scale_rew = 1.0, scale_con = 1.0, scale_dyn = 1.0, scale_rep = 0.1;
+  double scale_barlow = 0.05, scale_policy = 1.0, scale_value = 1.0, scale_repval = 0.3;
+
+  OptimizerOptions optimizer;  ///< AGC + LaProp defaults
+  uint64_t seed = 0;           ///< torch init / sampling and replay sampler seed
+  std::string device = "cpu";  ///< "cpu" or "cuda"
+
+  /// Sets the sizes of preset `name`; throws std::invalid_argument for an unknown name.
+  void apply_size_preset(const std::string& name);
+  /// Throws std::invalid_argument naming the first bad value.
+  void validate() const;
+  /// Parses a mapping; `size` is applied first, other keys override it; unknown keys throw
+  /// std::invalid_argument naming the key.
+  static WorldModelOptions from_yaml(const YAML::Node& node);
+  static WorldModelOptions from_yaml_string(const std::string& text);
+  /// Every field as YAML (round-trips through from_yaml_string).
+  std::string to_yaml() const;
+};
+
+/// The losses of one update, each a scalar tensor.
+struct WorldModelLosses {
+  torch::Tensor total;        ///< everything, scaled, as optimised
+  torch::Tensor world_model;  ///< scaled world-model part (KL, reward, continue, representation, extras)
+  torch::Tensor actor;        ///< scaled policy loss
+  torch::Tensor critic;       ///< scaled imagination value loss
+  torch::Tensor repval;       ///< scaled replay value loss
+  std::vector<UpdateDatum> metrics;  ///< unscaled terms and diagnostics
+};
+
+/// Wall-clock seconds of the phases of the latest compute_losses / train_step.
+struct UpdateTimings {
+  double world_model_forward = 0.0;  ///< encoder, posterior pass, world-model losses
+  double imagination = 0.0;          ///< no-grad rollout of H steps from B*T starts
+  double actor_critic = 0.0;         ///< returns, actor, critic and repval losses
+  double backward = 0.0;             ///< autograd of the total loss
+  double optimizer = 0.0;            ///< AGC + LaProp step and slow critic EMA
+};
+
+/// All trainable modules of the agent, registered under one root (saved and loaded together).
+struct WorldModelNetsImpl : torch::nn::Module {
+  std::shared_ptr<EncoderModule> encoder;
+  std::shared_ptr<TransitionInputModule> transition;
+  Rssm rssm{nullptr};
+  std::shared_ptr<RepresentationLossModule> representation;  ///< null: no representation loss
+  std::vector<std::shared_ptr<WorldModelLossModule>> extra_losses;
+  MlpHead reward{nullptr}, cont{nullptr}, actor{nullptr}, critic{nullptr};
+};
+TORCH_MODULE(WorldModelNets);
+
+/// DreamerV3 / R2-Dreamer agent (Agent interface). Not thread-safe.
+class WorldModelAgent : public Agent {
+ public:
+  /// Builds every module; `hooks` replace the method's default components.
+  WorldModelAgent(const ObservationSpec& spec, const WorldModelOptions& options, WorldModelHooks hooks = {});
+
+  std::string name() const override;
+  void begin_episode() override;
+  ActOutput act(const std::vector<float>& obs, bool explore) override;
+  void observe(const Transition& transition) override;
+  UpdateResult update() override;
+  /// Writes `dir`/agent.pt (modules, optimiser, RNG, counters, policy state) and `dir`/replay.pt.
+  void save(const std::string& dir) const override;
+  void load(const std::string& dir) override;
+
+  /// Every loss of one update on `batch` (side effect: updates the return normaliser).
+  WorldModelLosses compute_losses(const ReplayBatch& batch);
+  /// One gradient update on `batch`; false (and counted) when a loss or gradient is not finite.
+  bool train_step(const ReplayBatch& batch, std::vector<UpdateDatum>* metrics = nullptr);
+
+  const WorldModelOptions& options() const { return options_; }
+  const ObservationSpec& spec() const { return spec_; }
+  WorldModelNets& nets() { return nets_; }
+  MlpHead& slow_critic() { return slow_critic_; }
+  SequenceReplay& replay() { return replay_; }
+  WorldModelOptimizer& optimizer() { return *optimizer_; }
+  const ReturnNormaliser& return_normaliser() const { return retnorm_; }
+  const UpdateTimings& last_timings() const { return timings_; }
+  int64_t num_updates() const { return num_updates_; }
+  int64_t num_skipped_nonfinite() const { return num_skipped_; }
+  torch::Device device() const { return device_; }
+
+  /// Parameters trained by the world-model loss (encoder, transition input, RSSM, reward and
+  /// continue heads, representation and extra losses).
+  std::vector<torch::Tensor> world_model_parameters() const;
+  std::vector<torch::Tensor> actor_parameters() const;
+  std::vector<torch::Tensor> critic_parameters() const;
+
+ private:
+  torch::Tensor policy_input(const torch::Tensor& feat, const torch::Tensor& prev_action) const;
+  BoundedNormal policy(const torch::Tensor& input);
+  void update_slow_critic();
+  void add_replay_step(const std::vector<float>& obs, const ActOutput* act, float reward, bool first, bool last,
+                       bool terminal);
+
+  ObservationSpec spec_;
+  WorldModelOptions options_;
+  WorldModelHooks hooks_;
+  torch::Device device_;
+  TwoHot twohot_;
+  WorldModelNets nets_{nullptr};
+  MlpHead slow_critic_{nullptr};
+  std::shared_ptr<ActionParametrisation> action_param_;
+  std::unique_ptr<WorldModelOptimizer> optimizer_;
+  SequenceReplay replay_;
+  ReturnNormaliser retnorm_;
+  UpdateTimings timings_;
+
+  // policy state (one environment)
+  RssmState policy_state_;
+  torch::Tensor prev_input_;   ///< [1, A'] transition input of the previous action
+  torch::Tensor prev_action_;  ///< [1, A] previous action a_{t-1}
+  bool policy_first_ = true;
+
+  // replay bookkeeping
+  bool replay_in_episode_ = false;
+  float replay_pending_reward_ = 0.0f;  ///< r_{t+1} of the latest transition, stored with o_{t+1}
+
+  // schedule counters
+  int64_t num_updates_ = 0;
+  int64_t num_skipped_ = 0;
+  int64_t policy_steps_ = 0;
+  int64_t pending_steps_ = 0;
+  double credit_ = 0.0;
+  int64_t num_nonfinite_actions_ = 0;
+};
+
+}  // namespace lidarad::model::wm

@@ -1,0 +1,179 @@
+#include "model/wm_nn.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace lidarad::model::wm {
+
+void trunc_normal_(torch::Tensor w, int64_t fan_in, double outscale) {
+  torch::NoGradGuard no_grad;
+  const double std = 1.1368 * std::sqrt(1.0 / static_cast<double>(std::max<int64_t>(1, fan_in))) * outscale;
+  // inverse-CDF sampling of a standard normal truncated to [-2, 2]
+  const double lo = 0.5 * (1.0 + std::erf(-2.0 / std::sqrt(2.0)));
+  const double hi = 0.5 * (1.0 + std::erf(2.0 / std::sqrt(2.0)));
+  auto u = torch::empty_like(w).uniform_(lo, hi);
+  w.copy_(torch::erfinv(2.0 * u - 1.0).mul_(std::sqrt(2.0) * std).clamp_(-2.0 * std, 2.0 * std));
+}
+
+void init_linear_(const torch::nn::Linear& layer, double outscale) {
+  trunc_normal_(layer->weight, layer->weight.size(1), outscale);
+  if (layer->bias.defined()) {
+    torch::NoGradGuard no_grad;
+    layer->bias.zero_();
+  }
+}
+
+RMSNormImpl::RMSNormImpl(int64_t dim, double eps) : eps_(eps) {
+  scale = register_parameter("scale", torch::ones({dim}));
+}
+
+torch::Tensor RMSNormImpl::forward(const torch::Tensor& x) {
+  return x * torch::rsqrt(x.pow(2).mean(-1, true) + eps_) * scale;
+}
+
+MLPImpl::MLPImpl(int64_t in_dim, int64_t units, int layers) : out_dim_(layers > 0 ? units : in_dim) {
+  if (layers < 0) throw std::invalid_argument("MLP: layers must be >= 0, got " + std::to_string(layers));
+  int64_t d = in_dim;
+  for (int i = 0; i < layers; ++i) {
+    auto lin = register_module("linear" + std::to_string(i), torch::nn::Linear(d, units));
+    init_linear_(lin);
+    linears_.push_back(lin);
+    norms_.push_back(register_module("norm" + std::to_string(i), RMSNorm(units)));
+    d = units;
+  }
+}
+
+torch::Tensor MLPImpl::forward(torch::Tensor x) {
+  for (size_t i = 0; i < linears_.size(); ++i) x = torch::silu(norms_[i](linears_[i](x)));
+  return x;
+}
+
+BlockLinearImpl::BlockLinearImpl(int64_t in_dim, int64_t out_dim, int64_t blocks)
+    : in_dim_(in_dim), out_dim_(out_dim), blocks_(blocks) {
+  if (blocks <= 0 || in_dim % blocks != 0 || out_dim % blocks != 0) {
+    throw std::invalid_argument("BlockLinear: in (" + std::to_string(in_dim) + ") and out (" +
+                                std::to_string(out_dim) + ") must be divisible by blocks (" +
+                                std::to_string(blocks) + ")");
+  }
+  weight = register_parameter("weight", torch::empty({blocks, in_dim / blocks, out_dim / blocks}));
+  bias = register_parameter("bias", torch::zeros({out_dim}));
+  trunc_normal_(weight, in_dim / blocks);
+}
+
+torch::Tensor BlockLinearImpl::forward(const torch::Tensor& x) {
+  auto lead = x.sizes().vec();
+  lead.pop_back();
+  const int64_t n = x.numel() / in_dim_;
+  // [N, G, in/G] -> [G, N, in/G] @ [G, in/G, out/G] -> [G, N, out/G] -> [N, out]
+  auto xb = x.reshape({n, blocks_, in_dim_ / blocks_}).transpose(0, 1);
+  auto y = torch::bmm(xb, weight).transpose(0, 1).reshape({n, out_dim_}) + bias;
+  lead.push_back(out_dim_);
+  return y.reshape(lead);
+}
+
+torch::Tensor symlog(const torch::Tensor& x) { return torch::sign(x) * torch::log1p(torch::abs(x)); }
+
+torch::Tensor symexp(const torch::Tensor& x) { return torch::sign(x) * torch::expm1(torch::abs(x)); }
+
+TwoHot::TwoHot(int64_t num_bins, double low, double high) : num_bins_(num_bins) {
+  if (num_bins < 3 || num_bins % 2 == 0) {
+    throw std::invalid_argument("TwoHot: num_bins must be odd and >= 3, got " + std::to_string(num_bins));
+  }
+  bins_ = symexp(torch::linspace(low, high, num_bins, torch::kFloat64)).to(torch::kFloat32);
+}
+
+torch::Tensor TwoHot::bins(const torch::Device& device) const { return bins_.to(device); }
+
+torch::Tensor TwoHot::encode(const torch::Tensor& y_in) const {
+  torch::NoGradGuard no_grad;
+  const auto y = y_in.detach().to(torch::kFloat32).unsqueeze(-1);  // [..., 1]
+  const auto bins = bins_.to(y.device());                           // [K]
+  const int64_t k = num_bins_;
+  auto below = ((bins <= y).to(torch::kLong).sum(-1) - 1).clamp(0, k - 1);  // [...]
+  auto above = (k - (bins > y).to(torch::kLong).sum(-1)).clamp(0, k - 1);   // [...]
+  const auto equal = below == above;
+  const auto ys = y.squeeze(-1);
+  auto dist_below = torch::where(equal, torch::ones_like(ys), torch::abs(bins.index({below}) - ys));
+  auto dist_above = torch::where(equal, torch::ones_like(ys), torch::abs(bins.index({above}) - ys));
+  const auto total = dist_below + dist_above;
+  const auto w_below = (dist_above / total).unsqueeze(-1);
+  const auto w_above = (dist_below / total).unsqueeze(-1);
+  namespace F = torch::nn::functional;
+  return F::one_hot(below, k).to(torch::kFloat32) * w_below + F::one_hot(above, k).to(torch::kFloat32) * w_above;
+}
+
+torch::Tensor TwoHot::mean(const torch::Tensor& logits) const {
+  const auto probs = torch::softmax(logits, -1);
+  const auto bins = bins_.to(logits.device());
+  const int64_t m = (num_bins_ - 1) / 2;
+  using torch::indexing::Slice;
+  const auto p_lo = probs.index({"...", Slice(0, m)});
+  const auto p_mid = probs.index({"...", Slice(m, m + 1)});
+  const auto p_hi = probs.index({"...", Slice(m + 1, torch::indexing::None)});
+  const auto b_lo = bins.index({Slice(0, m)});
+  const auto b_mid = bins.index({Slice(m, m + 1)});
+  const auto b_hi = bins.index({Slice(m + 1, torch::indexing::None)});
+  // pair bin m-1-i with bin m+1+i, so equal probabilities cancel exactly
+  const auto pairs = (p_lo * b_lo).flip(-1) + p_hi * b_hi;
+  return (p_mid * b_mid).sum(-1) + pairs.sum(-1);
+}
+
+torch::Tensor TwoHot::loss(const torch::Tensor& logits, const torch::Tensor& y) const {
+  return -(encode(y).to(logits.dtype()) * torch::log_softmax(logits, -1)).sum(-1);
+}
+
+torch::Tensor unimix_log_probs(const torch::Tensor& logits, double unimix) {
+  if (unimix <= 0.0) return torch::log_softmax(logits, -1);
+  const double c = static_cast<double>(logits.size(-1));
+  const auto probs = (1.0 - unimix) * torch::softmax(logits, -1) + unimix / c;
+  return torch::log(probs);
+}
+
+torch::Tensor sample_onehot_st(const torch::Tensor& log_probs) {
+  const auto probs = log_probs.exp();
+  const int64_t c = probs.size(-1);
+  const auto flat = probs.detach().reshape({-1, c});
+  const auto idx = torch::multinomial(flat, 1, true).squeeze(-1);
+  const auto onehot = torch::nn::functional::one_hot(idx, c).to(probs.dtype()).reshape(probs.sizes());
+  return onehot + probs - probs.detach();
+}
+
+torch::Tensor mode_onehot_st(const torch::Tensor& log_probs) {
+  const auto probs = log_probs.exp();
+  const int64_t c = probs.size(-1);
+  const auto idx = probs.detach().argmax(-1);
+  const auto onehot = torch::nn::functional::one_hot(idx, c).to(probs.dtype());
+  return onehot + probs - probs.detach();
+}
+
+torch::Tensor categorical_kl(const torch::Tensor& log_p, const torch::Tensor& log_q) {
+  return (log_p.exp() * (log_p - log_q)).sum({-2, -1});
+}
+
+torch::Tensor free_bits(const torch::Tensor& kl, double free_nats) { return torch::clamp_min(kl, free_nats); }
+
+BoundedNormal BoundedNormal::from_head(const torch::Tensor& out, double min_std, double max_std) {
+  const auto parts = out.chunk(2, -1);
+  return BoundedNormal{torch::tanh(parts[0]), (max_std - min_std) * torch::sigmoid(parts[1] + 2.0) + min_std};
+}
+
+torch::Tensor BoundedNormal::sample() const { return mean + std * torch::randn_like(mean); }
+
+torch::Tensor BoundedNormal::log_prob(const torch::Tensor& x) const {
+  const double log_sqrt_2pi = 0.5 * std::log(2.0 * M_PI);
+  const auto z = (x - mean) / std;
+  return (-0.5 * z.pow(2) - torch::log(std) - log_sqrt_2pi).sum(-1);
+}
+
+torch::Tensor BoundedNormal::entropy() const {
+  const double c = 0.5 + 0.5 * std::log(2.0 * M_PI);
+  return (torch::log(std) + c).sum(-1);
+}
+
+torch::Tensor Bernoulli::log_prob(const torch::Tensor& target) const {
+  // log sigmoid(l) = -softplus(-l), log(1 - sigmoid(l)) = -softplus(l)
+  return -(target * torch::softplus(-logit) + (1.0 - target) * torch::softplus(logit));
+}
+
+}  // namespace lidarad::model::wm
