@@ -22,6 +22,7 @@ struct ArcOptions {
   double temperature = 0.1;   ///< tau of the InfoNCE
   double loss_scale = 0.1;    ///< lambda_ARC in the world-model loss (eq. 39)
   bool detach_target = true;  ///< stop-gradient on the target posterior feature feat(s_q_{t+K})
+  bool sample_prior = true;   ///< prior steps draw z (straight-through), as imagination does; false: the mode
 
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
@@ -33,6 +34,7 @@ struct ArcOptions {
     v("temperature", temperature);
     v("loss_scale", loss_scale);
     v("detach_target", detach_target);
+    v("sample_prior", sample_prior);
   }
 };
 

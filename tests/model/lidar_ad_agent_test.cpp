@@ -1,0 +1,207 @@
+// Tests model/lidar_ad_agent.cpp: every LIDAR-AD method builds, acts and performs one update on a
+// tiny size without NaN; the action parametrisations follow RAWM; the hooks route the right losses.
+#include "model/lidar_ad_agent.h"
+
+#include <cmath>
+#include <random>
+#include <set>
+
+#include <gtest/gtest.h>
+
+namespace lidarad::model {
+namespace {
+
+ObservationSpec tiny_spec() { return ObservationSpec::metadrive(8); }  // 9 + 10 + 8 = 27 values
+
+wm::WorldModelOptions tiny_wm_options() {
+  wm::WorldModelOptions o;
+  o.size = "tiny";
+  o.deter = 16;
+  o.hidden = 8;
+  o.units = 16;
+  o.stoch = 4;
+  o.classes = 3;
+  o.blocks = 8;
+  o.encoder_layers = 2;
+  o.actor_layers = 1;
+  o.critic_layers = 1;
+  o.batch = 3;
+  o.length = 8;
+  o.horizon = 3;
+  o.train_ratio = 4;
+  o.replay_capacity = 1000;
+  o.seed = 3;
+  return o;
+}
+
+LidarAdOptions tiny_options() {
+  LidarAdOptions o;
+  o.arc.horizon = 3;
+  o.rawm.act_embed_units = 8;
+  return o;
+}
+
+// plausible observations in [0, 1]
+std::vector<float> random_obs(std::mt19937& rng, int dim) {
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<float> v(static_cast<size_t>(dim));
+  for (auto& x : v) x = u(rng);
+  return v;
+}
+
+// drives `steps` steps of a fake environment with episodes of `episode_len` steps, no updates
+std::vector<ActOutput> drive(wm::WorldModelAgent* agent, int steps, int episode_len, uint32_t seed) {
+  std::mt19937 rng(seed);
+  const int dim = agent->spec().dim();
+  std::vector<ActOutput> acts;
+  auto obs = random_obs(rng, dim);
+  agent->begin_episode();
+  for (int i = 0; i < steps; ++i) {
+    Transition tr;
+    tr.obs = obs;
+    tr.act = agent->act(obs, true);
+    acts.push_back(tr.act);
+    tr.next_obs = random_obs(rng, dim);
+    tr.reward = 0.1 * tr.act.action.acc;
+    tr.terminated = (i + 1) % episode_len == 0;
+    agent->observe(tr);
+    obs = tr.next_obs;
+    if (tr.terminated) {
+      agent->begin_episode();
+      obs = random_obs(rng, dim);
+    }
+  }
+  return acts;
+}
+
+bool has_metric(const std::vector<UpdateDatum>& metrics, const std::string& name) {
+  for (const auto& m : metrics)
+    if (m.name == name) return true;
+  return false;
+}
+
+class LidarAdAgentMethods : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(LidarAdAgentMethods, BuildsActsAndUpdatesWithoutNan) {
+  const std::string method = GetParam();
+  torch::manual_seed(0);
+  auto agent = make_lidar_ad_agent(method, tiny_spec(), tiny_wm_options(), tiny_options());
+  EXPECT_EQ(agent->name(), method);
+  const auto acts = drive(agent.get(), 40, 13, 7);
+  for (const auto& a : acts) {
+    ASSERT_TRUE(a.action.is_finite());
+    EXPECT_LE(std::abs(a.action.acc), 1.0);
+    EXPECT_LE(std::abs(a.action.steer), 1.0);
+    EXPECT_TRUE(std::isfinite(a.residual[0]) && std::isfinite(a.residual[1]));
+  }
+  const auto batch = agent->replay().sample(3, 8, agent->device());
+  std::vector<UpdateDatum> metrics;
+  ASSERT_TRUE(agent->train_step(batch, &metrics)) << method << ": the update was skipped (non-finite)";
+  EXPECT_EQ(agent->num_updates(), 1);
+  for (const auto& m : metrics) EXPECT_TRUE(std::isfinite(m.value)) << method << ": " << m.name;
+
+  const auto& c = lidar_ad_method(method).components;
+  EXPECT_EQ(has_metric(metrics, "wm/dlir"), c.representation == RepresentationKind::kDlir) << method;
+  EXPECT_EQ(has_metric(metrics, "wm/barlow"), c.representation == RepresentationKind::kBarlow) << method;
+  EXPECT_EQ(has_metric(metrics, "wm/arc"), c.arc) << method;
+  EXPECT_FALSE(has_metric(metrics, "wm/rec")) << method << ": LIDAR-AD has no decoder";
+  const int64_t expected_dim = c.transition_input == TransitionInputKind::kActionEmbedding ? 8 : 2;
+  EXPECT_EQ(agent->nets()->transition->dim(), expected_dim) << method;
+
+  // the agent keeps acting after the update
+  EXPECT_TRUE(agent->act(random_obs(*std::make_unique<std::mt19937>(1), tiny_spec().dim()), false).action.is_finite());
+}
+
+INSTANTIATE_TEST_SUITE_P(AllMethods, LidarAdAgentMethods,
+                         ::testing::Values("lidar-ad", "lidar-ad-no-dlir", "lidar-ad-no-resact", "lidar-ad-no-rawm-emb",
+                                           "lidar-ad-no-arc"),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string n = info.param;
+                           for (auto& ch : n)
+                             if (ch == '-') ch = '_';
+                           return n;
+                         });
+
+TEST(LidarAdAgent, ResidualActionsFollowTheLatentTanhRecursion) {
+  torch::manual_seed(1);
+  auto agent = make_lidar_ad_agent("lidar-ad", tiny_spec(), tiny_wm_options(), tiny_options());
+  const auto acts = drive(agent.get(), 12, 100, 3);
+  // first step of an episode: a_{-1} = 0, so a_0 = tanh(du_0)
+  EXPECT_NEAR(acts[0].raw[0], std::tanh(acts[0].residual[0]), 1e-6);
+  for (size_t t = 1; t < acts.size(); ++t) {
+    for (int i = 0; i < 2; ++i) {
+      const double u_prev = std::atanh(std::clamp(acts[t - 1].raw[i], -1.0 + 1e-4, 1.0 - 1e-4));
+      const double bound = std::atanh(1.0 - 1e-4);
+      EXPECT_NEAR(acts[t].raw[i], std::tanh(std::clamp(u_prev + acts[t].residual[i], -bound, bound)), 1e-5)
+          << "step " << t << " component " << i;
+    }
+  }
+}
+
+TEST(LidarAdAgent, NoResactDerivesTheResidualFromAbsoluteActions) {
+  torch::manual_seed(2);
+  auto agent = make_lidar_ad_agent("lidar-ad-no-resact", tiny_spec(), tiny_wm_options(), tiny_options());
+  const auto acts = drive(agent.get(), 10, 100, 4);
+  auto inv = [](double a) { return std::atanh(std::clamp(a, -1.0 + 1e-4, 1.0 - 1e-4)); };
+  for (size_t t = 1; t < acts.size(); ++t)
+    for (int i = 0; i < 2; ++i)
+      // float32 atanh near the clip bound (|u| ~ 4.95) carries ~1e-4 of rounding
+      EXPECT_NEAR(acts[t].residual[i], inv(acts[t].raw[i]) - inv(acts[t - 1].raw[i]), 1e-3) << "step " << t;
+}
+
+TEST(LidarAdAgent, ParametrisationsComposeAsRawm) {
+  RawmOptions o;
+  o.max_residual = 0.5;
+  const LatentTanhResidualActions residual(o);
+  const auto prev = torch::tensor({{0.3f, -0.7f}});
+  const auto x = torch::tensor({{0.4f, 0.0f}});
+  const auto c = residual.compose(x, prev);
+  EXPECT_TRUE(torch::allclose(c.residual, 0.5 * x));
+  EXPECT_TRUE(torch::allclose(c.action, torch::tanh(torch::atanh(prev) + 0.5 * x), 1e-5, 1e-6));
+  EXPECT_NEAR(c.action[0][1].item<float>(), -0.7f, 1e-6);  // zero residual keeps the command
+  EXPECT_EQ(residual.context_dim(2), 2);
+  const DerivedResidualActions absolute(o);
+  EXPECT_EQ(absolute.context_dim(2), 0);
+  const auto d = absolute.compose(x, prev);
+  EXPECT_TRUE(torch::allclose(d.action, x));
+  EXPECT_TRUE(torch::allclose(d.residual, torch::atanh(x) - torch::atanh(prev), 1e-5, 1e-6));
+}
+
+TEST(LidarAdAgent, ArcHorizonIsAnOptionAndMustFitTheSequence) {
+  auto o = tiny_options();
+  o.arc.horizon = 5;
+  auto agent = make_lidar_ad_agent("lidar-ad", tiny_spec(), tiny_wm_options(), o);
+  drive(agent.get(), 30, 30, 5);
+  std::vector<UpdateDatum> metrics;
+  EXPECT_TRUE(agent->train_step(agent->replay().sample(3, 8, agent->device()), &metrics));
+  o.arc.horizon = 8;  // = T
+  EXPECT_THROW(make_lidar_ad_agent("lidar-ad", tiny_spec(), tiny_wm_options(), o), std::invalid_argument);
+  // without ARC-CL the horizon does not matter
+  EXPECT_NO_THROW(make_lidar_ad_agent("lidar-ad-no-arc", tiny_spec(), tiny_wm_options(), o));
+}
+
+TEST(LidarAdAgent, UnknownMethodThrows) {
+  EXPECT_THROW(make_lidar_ad_agent("lidar-ad-xl", tiny_spec(), tiny_wm_options()), std::invalid_argument);
+  EXPECT_THROW(lidar_ad_hooks("dreamerv3", LidarAdOptions{}), std::invalid_argument);
+}
+
+TEST(LidarAdAgent, DlirEncoderFeedsThePosteriorAndItsLossTrainsIt) {
+  torch::manual_seed(4);
+  auto agent = make_lidar_ad_agent("lidar-ad", tiny_spec(), tiny_wm_options(), tiny_options());
+  drive(agent.get(), 30, 30, 6);
+  const auto batch = agent->replay().sample(3, 8, agent->device());
+  agent->optimizer().zero_grad();
+  agent->compute_losses(batch).total.backward();
+  // every parameter of the DLIR encoder (group encoders, interactions, gates, fusion) gets a gradient
+  int without = 0;
+  for (const auto& p : agent->nets()->encoder->parameters())
+    without += !(p.grad().defined() && p.grad().abs().sum().item<float>() > 0.0f);
+  EXPECT_EQ(without, 0);
+  for (const auto& p : agent->nets()->transition->parameters()) {
+    ASSERT_TRUE(p.grad().defined());
+    EXPECT_GT(p.grad().abs().sum().item<float>(), 0.0f);
+  }
+}
+
+}  // namespace
+}  // namespace lidarad::model
