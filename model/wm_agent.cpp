@@ -171,7 +171,7 @@ ActOutput WorldModelAgent::act(const std::vector<float>& obs, bool explore) {
                                 " values, got " + std::to_string(obs.size()));
   }
   torch::NoGradGuard no_grad;
-  const auto x = torch::from_blob(const_cast<float*>(obs.data()), {1, spec_.dim()}, torch::kFloat32).to(device_, false, true);
+  const auto x = torch::from_blob(const_cast<float*>(obs.data()), {1, spec_.dim()}, torch::kFloat32).clone().to(device_);
   const auto first = torch::full({1}, policy_first_ ? 1.0f : 0.0f, x.options());
   if (policy_first_) prev_action_.zero_();
   const auto enc = nets_->encoder->encode(x);
@@ -283,7 +283,7 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
     }
   }
   for (const auto& extra : n.extra_losses) {
-    for (const auto& term : extra->compute({&states, trans, batch.is_first, &enc, rssm})) {
+    for (const auto& term : extra->compute({&states, trans, batch.is_first, &enc, rssm.ptr()})) {
       wm = wm + term.scale * term.value;
       metric(term.name, term.value);
     }
@@ -535,23 +535,21 @@ void WorldModelAgent::load(const std::string& dir) {
     policy_steps_ = read_counter(a, "policy_steps");
     pending_steps_ = read_counter(a, "pending_steps");
     num_nonfinite_actions_ = read_counter(a, "nonfinite_actions");
-    torch::Tensor t;
-    a.read("credit", t);
-    credit_ = t.item<double>();
-    a.read("policy/deter", t);
-    policy_state_.deter = t.to(device_);
-    a.read("policy/stoch", t);
-    policy_state_.stoch = t.to(device_);
-    a.read("policy/logits", t);
-    policy_state_.logits = t.to(device_);
-    a.read("policy/prev_input", t);
-    prev_input_ = t.to(device_);
-    a.read("policy/prev_action", t);
-    prev_action_ = t.to(device_);
+    // a fresh tensor per key: InputArchive::read assigns into a defined tensor in place
+    auto read = [&a](const std::string& key) {
+      torch::Tensor x;
+      a.read(key, x);
+      return x;
+    };
+    credit_ = read("credit").item<double>();
+    policy_state_.deter = read("policy/deter").to(device_);
+    policy_state_.stoch = read("policy/stoch").to(device_);
+    policy_state_.logits = read("policy/logits").to(device_);
+    prev_input_ = read("policy/prev_input").to(device_);
+    prev_action_ = read("policy/prev_action").to(device_);
     policy_first_ = read_counter(a, "policy/first") != 0;
     replay_in_episode_ = read_counter(a, "replay/in_episode") != 0;
-    a.read("replay/pending_reward", t);
-    replay_pending_reward_ = static_cast<float>(t.item<double>());
+    replay_pending_reward_ = static_cast<float>(read("replay/pending_reward").item<double>());
   } catch (const c10::Error& e) {
     throw std::runtime_error("WorldModelAgent::load: corrupt checkpoint " + dir + "/agent.pt: " +
                              e.what_without_backtrace());

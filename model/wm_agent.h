@@ -140,6 +140,8 @@ class WorldModelAgent : public Agent {
   int64_t num_updates() const { return num_updates_; }
   int64_t num_skipped_nonfinite() const { return num_skipped_; }
   torch::Device device() const { return device_; }
+  /// The posterior state act() carries between calls, [1, ...].
+  const RssmState& policy_state() const { return policy_state_; }
 
   /// Parameters trained by the world-model loss (encoder, transition input, RSSM, reward and
   /// continue heads, representation and extra losses).

@@ -121,7 +121,7 @@ struct WorldModelLossInput {
   torch::Tensor transition_inputs;   ///< d_t from the action at step t, [B, T, A'] (with gradient)
   torch::Tensor is_first;            ///< [B, T], 0/1
   const EncoderOutput* encoder;      ///< encoder outputs, flattened [B*T, ...]
-  Rssm rssm;                         ///< the model, for extra prior rollouts (imagine_step, feat)
+  std::shared_ptr<RssmImpl> rssm;    ///< the model, for extra prior rollouts (imagine_step, feat)
 };
 
 /// (e) Extra world-model losses (e.g. ARC-CL), added to the world-model loss.

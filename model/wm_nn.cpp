@@ -80,7 +80,9 @@ TwoHot::TwoHot(int64_t num_bins, double low, double high) : num_bins_(num_bins) 
   if (num_bins < 3 || num_bins % 2 == 0) {
     throw std::invalid_argument("TwoHot: num_bins must be odd and >= 3, got " + std::to_string(num_bins));
   }
-  bins_ = symexp(torch::linspace(low, high, num_bins, torch::kFloat64)).to(torch::kFloat32);
+  auto bins = symexp(torch::linspace(low, high, num_bins, torch::kFloat64));
+  if (low == -high) bins = 0.5 * (bins - bins.flip(0));  // exactly antisymmetric, centre bin exactly 0
+  bins_ = bins.to(torch::kFloat32);
 }
 
 torch::Tensor TwoHot::bins(const torch::Device& device) const { return bins_.to(device); }

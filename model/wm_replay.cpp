@@ -124,21 +124,18 @@ void SequenceReplay::load(torch::serialize::InputArchive& a, const std::string& 
   if (read_counter(a, p + "capacity") != options_.capacity || read_counter(a, p + "obs_dim") != options_.obs_dim) {
     throw std::runtime_error("SequenceReplay::load: checkpoint replay has a different capacity or obs_dim");
   }
-  torch::Tensor t;
-  a.read(p + "obs", t);
-  from_tensor(t, &obs_);
-  a.read(p + "action", t);
-  from_tensor(t, &action_);
-  a.read(p + "residual", t);
-  from_tensor(t, &residual_);
-  a.read(p + "reward", t);
-  from_tensor(t, &reward_);
-  a.read(p + "is_first", t);
-  from_tensor(t, &first_);
-  a.read(p + "is_last", t);
-  from_tensor(t, &last_);
-  a.read(p + "is_terminal", t);
-  from_tensor(t, &terminal_);
+  auto read = [&a, &p](const std::string& key) {
+    torch::Tensor x;  // fresh per key: read() assigns into a defined tensor in place
+    a.read(p + key, x);
+    return x;
+  };
+  from_tensor(read("obs"), &obs_);
+  from_tensor(read("action"), &action_);
+  from_tensor(read("residual"), &residual_);
+  from_tensor(read("reward"), &reward_);
+  from_tensor(read("is_first"), &first_);
+  from_tensor(read("is_last"), &last_);
+  from_tensor(read("is_terminal"), &terminal_);
   size_ = read_counter(a, p + "size");
   head_ = read_counter(a, p + "head");
   total_added_ = read_counter(a, p + "total_added");

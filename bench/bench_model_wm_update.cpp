@@ -1,0 +1,132 @@
+// Times one world-model agent update (world-model part, imagination, actor-critic, backward,
+// optimiser) at a given size, and policy act() latency at batch 1.
+//
+// Usage: bench_model_wm_update [--method dreamerv3|r2dreamer] [--deter 512] [--hidden 256]
+//        [--units 256] [--classes 16] [--batch 16] [--length 64] [--horizon 15] [--repeats 5]
+//        [--act-repeats 2000] [--threads N]
+// Run with OMP_NUM_THREADS / OPENBLAS_NUM_THREADS set deliberately; the program prints them.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "model/wm_agent.h"
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+const char* env_or(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? v : "(unset)";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using lidarad::model::wm::WorldModelAgent;
+  using lidarad::model::wm::WorldModelOptions;
+  CLI::App app("world-model update benchmark");
+  WorldModelOptions o;
+  int repeats = 5, act_repeats = 2000, threads = 0;
+  app.add_option("--method", o.method, "dreamerv3 or r2dreamer");
+  app.add_option("--deter", o.deter, "GRU size");
+  app.add_option("--hidden", o.hidden, "RSSM hidden width");
+  app.add_option("--units", o.units, "MLP width");
+  app.add_option("--classes", o.classes, "classes per latent (32 latents)");
+  app.add_option("--batch", o.batch, "sequences per update");
+  app.add_option("--length", o.length, "sequence length");
+  app.add_option("--horizon", o.horizon, "imagination horizon");
+  app.add_option("--repeats", repeats, "timed updates (after one warm-up)");
+  app.add_option("--act-repeats", act_repeats, "timed act() calls");
+  app.add_option("--threads", threads, "torch::set_num_threads (0: leave LibTorch's default)");
+  CLI11_PARSE(app, argc, argv);
+  if (threads > 0) torch::set_num_threads(threads);
+  o.size = "bench";
+  o.replay_capacity = std::max<int64_t>(o.batch * o.length * 2, 4096);
+
+  const auto spec = lidarad::ObservationSpec::metadrive(240);
+  WorldModelAgent agent(spec, o);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  auto random_obs = [&] {
+    std::vector<float> v(static_cast<size_t>(spec.dim()));
+    for (auto& x : v) x = u(rng);
+    return v;
+  };
+  // fill the replay with a random-policy stream
+  agent.begin_episode();
+  auto obs = random_obs();
+  for (int64_t i = 0; i < o.batch * o.length + o.length; ++i) {
+    lidarad::model::Transition tr;
+    tr.obs = obs;
+    tr.act = agent.act(obs, true);
+    tr.next_obs = random_obs();
+    tr.reward = u(rng);
+    tr.terminated = (i + 1) % 500 == 0;
+    agent.observe(tr);
+    obs = tr.next_obs;
+    if (tr.terminated) agent.begin_episode();
+  }
+
+  std::printf("env: OMP_NUM_THREADS=%s OPENBLAS_NUM_THREADS=%s OPENBLAS_CORETYPE=%s OMP_WAIT_POLICY=%s; "
+              "torch threads %d\n",
+              env_or("OMP_NUM_THREADS"), env_or("OPENBLAS_NUM_THREADS"), env_or("OPENBLAS_CORETYPE"),
+              env_or("OMP_WAIT_POLICY"), torch::get_num_threads());
+  std::printf("size: method %s deter %lld hidden %lld units %lld stoch %lld x classes %lld, batch %lld x length %lld, "
+              "horizon %lld\n",
+              o.method.c_str(), static_cast<long long>(o.deter), static_cast<long long>(o.hidden),
+              static_cast<long long>(o.units), static_cast<long long>(o.stoch), static_cast<long long>(o.classes),
+              static_cast<long long>(o.batch), static_cast<long long>(o.length), static_cast<long long>(o.horizon));
+  int64_t params = 0;
+  for (const auto& p : agent.nets()->parameters()) params += p.numel();
+  std::printf("parameters: %.3f M\n", static_cast<double>(params) / 1e6);
+
+  std::vector<double> wm, im, ac, bw, op, total, sample;
+  for (int i = 0; i <= repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto batch = agent.replay().sample(o.batch, o.length, agent.device());
+    const auto t1 = std::chrono::steady_clock::now();
+    agent.train_step(batch);
+    const auto t2 = std::chrono::steady_clock::now();
+    if (i == 0) continue;  // warm-up
+    const auto& t = agent.last_timings();
+    sample.push_back(std::chrono::duration<double>(t1 - t0).count());
+    wm.push_back(t.world_model_forward);
+    im.push_back(t.imagination);
+    ac.push_back(t.actor_critic);
+    bw.push_back(t.backward);
+    op.push_back(t.optimizer);
+    total.push_back(std::chrono::duration<double>(t2 - t0).count());
+  }
+  std::printf("update medians over %d (s): sample %.4f | wm forward %.4f | imagination %.4f | actor-critic forward "
+              "%.4f | backward %.4f | optimizer %.4f | total %.4f\n",
+              repeats, median(sample), median(wm), median(im), median(ac), median(bw), median(op), median(total));
+
+  // act latency at batch 1
+  std::vector<double> lat;
+  agent.begin_episode();
+  const auto o1 = random_obs();
+  for (int i = 0; i < act_repeats + 50; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    agent.act(o1, true);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (i >= 50) lat.push_back(std::chrono::duration<double>(t1 - t0).count());
+  }
+  std::printf("act() batch 1 median over %d: %.3f ms (p90 %.3f ms)\n", act_repeats, 1e3 * median(lat),
+              1e3 * [&] {
+                auto v = lat;
+                std::sort(v.begin(), v.end());
+                return v[static_cast<size_t>(0.9 * (v.size() - 1))];
+              }());
+  return 0;
+}

@@ -1,0 +1,421 @@
+// Tests model/wm_agent.cpp: gradient routing, learning on a fixed batch, the update schedule, the
+// replay layout, policy state, checkpoints and the LIDAR-AD hooks, on tiny networks.
+#include "model/wm_agent.h"
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include <gtest/gtest.h>
+
+namespace lidarad::model::wm {
+namespace {
+
+ObservationSpec tiny_spec() { return ObservationSpec::metadrive(5); }  // 9 + 10 + 5 = 24 values
+
+WorldModelOptions tiny_options(const std::string& method = "dreamerv3") {
+  WorldModelOptions o;
+  o.method = method;
+  o.size = "tiny";
+  o.deter = 16;
+  o.hidden = 8;
+  o.units = 16;
+  o.stoch = 4;
+  o.classes = 3;
+  o.blocks = 8;
+  o.encoder_layers = 2;
+  o.decoder_layers = 1;
+  o.actor_layers = 1;
+  o.critic_layers = 1;
+  o.batch = 2;
+  o.length = 8;
+  o.horizon = 3;
+  o.train_ratio = 4;  // one update every 4 policy steps
+  o.replay_capacity = 1000;
+  o.seed = 5;
+  return o;
+}
+
+std::vector<float> random_obs(std::mt19937& rng, int dim) {
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<float> o(static_cast<size_t>(dim));
+  for (auto& x : o) x = u(rng);
+  return o;
+}
+
+// runs `steps` env steps of a fake env with episodes of `episode_len` steps
+void drive(WorldModelAgent* agent, int steps, int episode_len, uint32_t seed, bool train = false) {
+  std::mt19937 rng(seed);
+  const int dim = agent->spec().dim();
+  auto obs = random_obs(rng, dim);
+  agent->begin_episode();
+  for (int i = 0; i < steps; ++i) {
+    Transition tr;
+    tr.obs = obs;
+    tr.act = agent->act(obs, true);
+    tr.next_obs = random_obs(rng, dim);
+    tr.reward = tr.act.action.acc;  // something to learn
+    tr.terminated = (i + 1) % episode_len == 0;
+    agent->observe(tr);
+    if (train) agent->update();
+    obs = tr.next_obs;
+    if (tr.terminated) {
+      agent->begin_episode();
+      obs = random_obs(rng, dim);
+    }
+  }
+}
+
+std::vector<torch::Tensor> snapshot(const std::vector<torch::Tensor>& ps) {
+  std::vector<torch::Tensor> out;
+  for (const auto& p : ps) out.push_back(p.detach().clone());
+  return out;
+}
+
+bool unchanged(const std::vector<torch::Tensor>& ps, const std::vector<torch::Tensor>& before) {
+  for (size_t i = 0; i < ps.size(); ++i)
+    if (!torch::equal(ps[i].detach(), before[i])) return false;
+  return true;
+}
+
+double grad_abs_sum(const std::vector<torch::Tensor>& ps) {
+  double s = 0.0;
+  for (const auto& p : ps)
+    if (p.grad().defined()) s += p.grad().abs().sum().item<double>();
+  return s;
+}
+
+TEST(WmAgent, NamesAndRepresentationLossPerMethod) {
+  WorldModelAgent dv3(tiny_spec(), tiny_options("dreamerv3"));
+  WorldModelAgent r2d(tiny_spec(), tiny_options("r2dreamer"));
+  EXPECT_EQ(dv3.name(), "dreamerv3");
+  EXPECT_EQ(r2d.name(), "r2dreamer");
+  drive(&dv3, 40, 13, 1);
+  drive(&r2d, 40, 13, 1);
+  auto has = [](const WorldModelLosses& l, const std::string& n) {
+    for (const auto& m : l.metrics)
+      if (m.name == n) return true;
+    return false;
+  };
+  const auto l1 = dv3.compute_losses(dv3.replay().sample(2, 8, torch::kCPU));
+  const auto l2 = r2d.compute_losses(r2d.replay().sample(2, 8, torch::kCPU));
+  EXPECT_TRUE(has(l1, "wm/rec"));
+  EXPECT_FALSE(has(l1, "wm/barlow"));
+  EXPECT_TRUE(has(l2, "wm/barlow"));
+  EXPECT_FALSE(has(l2, "wm/rec"));
+}
+
+TEST(WmAgent, GradientRouting) {
+  WorldModelAgent agent(tiny_spec(), tiny_options("r2dreamer"));
+  drive(&agent, 40, 11, 2);
+  const auto batch = agent.replay().sample(2, 8, torch::kCPU);
+  {
+    // the critic's output layer starts at zero (outscale 0), which would block every input gradient
+    torch::NoGradGuard g;
+    for (auto& p : agent.critic_parameters()) p.add_(0.1 * torch::randn_like(p));
+  }
+  const auto wm = agent.world_model_parameters();
+  const auto actor = agent.actor_parameters();
+  const auto critic = agent.critic_parameters();
+
+  // actor loss: only the actor gets gradient (advantages, weights and features are detached)
+  auto losses = agent.compute_losses(batch);
+  agent.optimizer().zero_grad();
+  losses.actor.backward({}, true);
+  EXPECT_EQ(grad_abs_sum(wm), 0.0);
+  EXPECT_EQ(grad_abs_sum(critic), 0.0);
+  EXPECT_GT(grad_abs_sum(actor), 0.0);
+
+  // imagination critic loss: only the critic (returns from reward/continue heads are targets)
+  agent.optimizer().zero_grad();
+  losses.critic.backward({}, true);
+  EXPECT_EQ(grad_abs_sum(wm), 0.0);
+  EXPECT_EQ(grad_abs_sum(actor), 0.0);
+  EXPECT_GT(grad_abs_sum(critic), 0.0);
+
+  // replay value loss: critic and, through the posterior features, the world model
+  agent.optimizer().zero_grad();
+  losses.repval.backward({}, true);
+  EXPECT_GT(grad_abs_sum(critic), 0.0);
+  EXPECT_GT(grad_abs_sum(agent.nets()->rssm->parameters()), 0.0);
+  EXPECT_EQ(grad_abs_sum(agent.nets()->reward->parameters()), 0.0);
+  EXPECT_EQ(grad_abs_sum(actor), 0.0);
+
+  // world-model loss: no actor or critic gradient
+  agent.optimizer().zero_grad();
+  losses.world_model.backward({}, true);
+  EXPECT_GT(grad_abs_sum(wm), 0.0);
+  EXPECT_EQ(grad_abs_sum(actor), 0.0);
+  EXPECT_EQ(grad_abs_sum(critic), 0.0);
+
+  // the slow critic is never trained by gradient
+  for (const auto& p : agent.slow_critic()->parameters()) EXPECT_FALSE(p.requires_grad());
+
+  // an optimiser step on the actor loss alone leaves the world model and critic unchanged
+  const auto wm_before = snapshot(wm), critic_before = snapshot(critic), actor_before = snapshot(actor);
+  agent.optimizer().zero_grad();
+  losses.actor.backward();
+  agent.optimizer().step();
+  EXPECT_TRUE(unchanged(wm, wm_before));
+  EXPECT_TRUE(unchanged(critic, critic_before));
+  EXPECT_FALSE(unchanged(actor, actor_before));
+}
+
+TEST(WmAgent, WorldModelLossDecreasesOnFixedBatch) {
+  for (const std::string method : {"dreamerv3", "r2dreamer"}) {
+    auto o = tiny_options(method);
+    o.optimizer.lr = 3e-3;
+    o.optimizer.warmup = 0;
+    WorldModelAgent agent(tiny_spec(), o);
+    drive(&agent, 40, 13, 3);
+    const auto batch = agent.replay().sample(2, 8, torch::kCPU);
+    const double first = agent.compute_losses(batch).world_model.item<double>();
+    for (int i = 0; i < 30; ++i) ASSERT_TRUE(agent.train_step(batch));
+    const double last = agent.compute_losses(batch).world_model.item<double>();
+    EXPECT_LT(last, first * 0.8) << method << ": " << first << " -> " << last;
+    EXPECT_EQ(agent.num_updates(), 30);
+  }
+}
+
+TEST(WmAgent, ScheduleAccumulatesFractionalCredit) {
+  WorldModelAgent agent(tiny_spec(), tiny_options());  // B*T = 16, ratio 4: 0.25 updates per step
+  std::mt19937 rng(4);
+  int updates = 0;
+  agent.begin_episode();
+  for (int i = 0; i < 40; ++i) {
+    Transition tr;
+    tr.obs = random_obs(rng, 24);
+    tr.act = agent.act(tr.obs, true);
+    tr.next_obs = random_obs(rng, 24);
+    agent.observe(tr);
+    const auto r = agent.update();
+    // training starts once the replay holds B*T = 16 steps
+    if (agent.replay().size() < 16) {
+      EXPECT_EQ(r.num_updates, 0);
+    }
+    updates += r.num_updates;
+    if (r.num_updates > 0) {
+      EXPECT_FALSE(r.metrics.empty());
+    }
+  }
+  // steps 16..40 credit 25 * 0.25 = 6.25 -> 6 updates
+  EXPECT_EQ(updates, 6);
+  EXPECT_EQ(agent.num_updates(), 6);
+}
+
+TEST(WmAgent, ReplayLayoutFollowsDreamerV3) {
+  WorldModelAgent agent(tiny_spec(), tiny_options());
+  std::mt19937 rng(5);
+  agent.begin_episode();
+  std::vector<float> first_obs;
+  for (int i = 0; i < 3; ++i) {
+    Transition tr;
+    tr.obs = random_obs(rng, 24);
+    if (i == 0) first_obs = tr.obs;
+    tr.act = agent.act(tr.obs, true);
+    tr.next_obs = random_obs(rng, 24);
+    tr.reward = 10.0 + i;
+    tr.terminated = i == 2;
+    agent.observe(tr);
+  }
+  ASSERT_EQ(agent.replay().size(), 4);  // 3 decisions + the final observation
+  const auto b = agent.replay().sample(1, 4, torch::kCPU);
+  EXPECT_FLOAT_EQ(b.obs[0][0][0].item<float>(), first_obs[0]);
+  EXPECT_TRUE(torch::equal(b.is_first[0], torch::tensor({1.0f, 0.0f, 0.0f, 0.0f})));
+  EXPECT_TRUE(torch::equal(b.reward[0], torch::tensor({0.0f, 10.0f, 11.0f, 12.0f})));
+  EXPECT_TRUE(torch::equal(b.is_last[0], torch::tensor({0.0f, 0.0f, 0.0f, 1.0f})));
+  EXPECT_TRUE(torch::equal(b.is_terminal[0], torch::tensor({0.0f, 0.0f, 0.0f, 1.0f})));
+  EXPECT_EQ(b.action[0][3].abs().sum().item<float>(), 0.0f);
+}
+
+TEST(WmAgent, ActCarriesLatentWithinEpisodeAndModeIsDeterministic) {
+  WorldModelAgent agent(tiny_spec(), tiny_options());
+  std::mt19937 rng(6);
+  const auto obs = random_obs(rng, 24);
+  agent.begin_episode();
+  const auto a1 = agent.act(obs, false);
+  const auto h1 = agent.policy_state().deter.clone();
+  agent.act(obs, false);
+  const auto h2 = agent.policy_state().deter.clone();
+  EXPECT_FALSE(torch::equal(h1, h2));  // the second step starts from the carried latent
+  agent.begin_episode();
+  const auto a3 = agent.act(obs, false);
+  EXPECT_TRUE(torch::equal(h1, agent.policy_state().deter));
+  EXPECT_EQ(a1.raw, a3.raw);
+  // clipped action vs raw sample; residual is zero for absolute actions
+  for (int i = 0; i < 20; ++i) {
+    const auto a = agent.act(obs, true);
+    EXPECT_LE(std::abs(a.action.acc), 1.0);
+    EXPECT_LE(std::abs(a.action.steer), 1.0);
+    EXPECT_EQ(a.residual[0], 0.0);
+  }
+}
+
+TEST(WmAgent, CheckpointRoundTripGivesIdenticalActions) {
+  const auto dir = (std::filesystem::temp_directory_path() / "lidarad_wm_agent_ckpt").string();
+  std::filesystem::remove_all(dir);
+  auto o = tiny_options("r2dreamer");
+  WorldModelAgent a(tiny_spec(), o);
+  drive(&a, 30, 9, 7, true);
+  ASSERT_GT(a.num_updates(), 0);
+  std::mt19937 rng(8);
+  a.begin_episode();
+  a.act(random_obs(rng, 24), true);  // mid-episode policy state is saved too
+  a.save(dir);
+  std::vector<std::vector<float>> obs;
+  for (int i = 0; i < 6; ++i) obs.push_back(random_obs(rng, 24));
+  std::vector<ActOutput> expected;
+  for (int i = 0; i < 6; ++i) expected.push_back(a.act(obs[i], i % 2 == 0));
+
+  o.seed = 99;  // different init: everything must come from the checkpoint
+  WorldModelAgent b(tiny_spec(), o);
+  EXPECT_THROW(b.load(dir), std::runtime_error);  // the seed is part of the options
+  o.seed = 5;
+  WorldModelAgent c(tiny_spec(), o);
+  drive(&c, 3, 9, 123);
+  c.load(dir);
+  EXPECT_EQ(c.num_updates(), a.num_updates());
+  EXPECT_EQ(c.replay().size(), a.replay().size());
+  for (int i = 0; i < 6; ++i) {
+    const auto got = c.act(obs[i], i % 2 == 0);
+    EXPECT_EQ(got.raw, expected[i].raw) << "step " << i;
+  }
+  EXPECT_THROW(c.load(dir + "_missing"), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+// ---- hooks ----------------------------------------------------------------------------------
+
+// latent-tanh residual actions: u = atanh(clip(a_prev)), a = tanh(u + du)
+class TestResidualActions : public ActionParametrisation {
+ public:
+  std::string name() const override { return "test-residual"; }
+  int64_t context_dim(int64_t action_dim) const override { return action_dim; }
+  torch::Tensor context(const torch::Tensor& prev) const override { return torch::atanh(prev.clamp(-0.9999, 0.9999)); }
+  ComposedAction compose(const torch::Tensor& du, const torch::Tensor& prev) const override {
+    return {torch::tanh(context(prev) + du), du};
+  }
+};
+
+// d = Linear([a; du]) with 5 outputs
+class TestTransition : public TransitionInputModule {
+ public:
+  TestTransition() { lin = register_module("lin", torch::nn::Linear(4, 5)); }
+  int64_t dim() const override { return 5; }
+  torch::Tensor embed(const torch::Tensor& a, const torch::Tensor& du) override { return lin(torch::cat({a, du}, -1)); }
+  torch::nn::Linear lin{nullptr};
+};
+
+// a one-step prior prediction loss from the posterior sequence (a stand-in for ARC-CL)
+class TestExtraLoss : public WorldModelLossModule {
+ public:
+  explicit TestExtraLoss(bool nan) : nan_(nan) {}
+  std::vector<LossTerm> compute(const WorldModelLossInput& in) override {
+    using torch::indexing::Slice;
+    const auto& post = in.states->post;
+    const int64_t b = post.deter.size(0), t = post.deter.size(1);
+    RssmState start{post.deter.index({Slice(), 0}), post.stoch.index({Slice(), 0}), post.logits.index({Slice(), 0})};
+    const auto next = in.rssm->imagine_step(start, in.transition_inputs.index({Slice(), 0}));
+    auto v = (in.rssm->feat(next) - in.rssm->feat(post).index({Slice(), 1}).detach()).pow(2).mean();
+    if (nan_) v = v * std::nan("");
+    EXPECT_EQ(t, 8);
+    EXPECT_EQ(b, 2);
+    return {{"wm/test_extra", v, 0.5}};
+  }
+
+ private:
+  bool nan_;
+};
+
+// an encoder that reads the groups of the spec and reports an extra output
+class TestGroupEncoder : public EncoderModule {
+ public:
+  explicit TestGroupEncoder(const ObservationSpec& spec) : lidar_(spec.group("lidar")) {
+    lin = register_module("lin", torch::nn::Linear(spec.dim(), 6));
+  }
+  int64_t embed_dim() const override { return 6; }
+  EncoderOutput encode(const torch::Tensor& obs) override {
+    return {torch::tanh(lin(obs)), {{"lidar", obs.narrow(1, lidar_.offset, lidar_.size)}}};
+  }
+  torch::nn::Linear lin{nullptr};
+
+ private:
+  ObservationGroup lidar_;
+};
+
+// a representation loss that checks it sees the encoder extras
+class TestRepLoss : public RepresentationLossModule {
+ public:
+  std::vector<LossTerm> compute(const RepresentationLossInput& in) override {
+    EXPECT_EQ(in.encoder->extras.at("lidar").size(1), 5);
+    return {{"wm/test_rep", barlow_loss(in.post_feat.narrow(1, 0, 6), in.encoder->embed, 5e-4), 0.05}};
+  }
+};
+
+WorldModelHooks test_hooks(bool nan_extra = false) {
+  WorldModelHooks h;
+  h.name = "hooked";
+  h.make_encoder = [](const HookContext& c) { return std::make_shared<TestGroupEncoder>(*c.spec); };
+  h.make_representation_loss = [](const HookContext& c) {
+    EXPECT_EQ(c.embed_dim, 6);
+    EXPECT_EQ(c.feat_dim, 16 + 12);
+    return std::make_shared<TestRepLoss>();
+  };
+  h.action_parametrisation = std::make_shared<TestResidualActions>();
+  h.make_transition_input = [](const HookContext&) { return std::make_shared<TestTransition>(); };
+  h.make_extra_losses.push_back([nan_extra](const HookContext& c) {
+    EXPECT_EQ(c.transition_dim, 5);
+    return std::make_shared<TestExtraLoss>(nan_extra);
+  });
+  return h;
+}
+
+TEST(WmAgent, HooksReplaceComponents) {
+  WorldModelAgent agent(tiny_spec(), tiny_options(), test_hooks());
+  EXPECT_EQ(agent.name(), "hooked");
+  std::mt19937 rng(9);
+  agent.begin_episode();
+  const auto obs = random_obs(rng, 24);
+  const auto a0 = agent.act(obs, true);
+  const auto a1 = agent.act(obs, true);
+  // residual composition: a_1 = tanh(atanh(a_0) + du_1), and the previous action is carried
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NE(a1.residual[i], 0.0);
+    EXPECT_NEAR(a1.raw[i], std::tanh(std::atanh(a0.raw[i]) + a1.residual[i]), 1e-5);
+    EXPECT_NEAR(a0.raw[i], std::tanh(a0.residual[i]), 1e-5);  // a_{-1} = 0 at the start
+  }
+  drive(&agent, 40, 13, 10);
+  const auto batch = agent.replay().sample(2, 8, torch::kCPU);
+  EXPECT_GT(batch.residual.abs().sum().item<float>(), 0.0f);  // replay stores du
+  auto losses = agent.compute_losses(batch);
+  bool extra = false, rep = false;
+  for (const auto& m : losses.metrics) {
+    extra = extra || m.name == "wm/test_extra";
+    rep = rep || m.name == "wm/test_rep";
+  }
+  EXPECT_TRUE(extra);
+  EXPECT_TRUE(rep);
+  // the transition-input module is trained with the world model, not by the actor
+  auto& tr = *agent.nets()->transition;
+  agent.optimizer().zero_grad();
+  losses.actor.backward({}, true);
+  EXPECT_EQ(grad_abs_sum(tr.parameters()), 0.0);
+  agent.optimizer().zero_grad();
+  losses.world_model.backward();
+  EXPECT_GT(grad_abs_sum(tr.parameters()), 0.0);
+  EXPECT_GT(grad_abs_sum(agent.nets()->encoder->parameters()), 0.0);
+  EXPECT_TRUE(agent.train_step(batch));
+}
+
+TEST(WmAgent, NonFiniteLossSkipsUpdate) {
+  WorldModelAgent agent(tiny_spec(), tiny_options(), test_hooks(true));
+  drive(&agent, 20, 13, 11);
+  const auto before = snapshot(agent.nets()->parameters());
+  EXPECT_FALSE(agent.train_step(agent.replay().sample(2, 8, torch::kCPU)));
+  EXPECT_EQ(agent.num_skipped_nonfinite(), 1);
+  EXPECT_EQ(agent.num_updates(), 0);
+  EXPECT_TRUE(unchanged(agent.nets()->parameters(), before));
+}
+
+}  // namespace
+}  // namespace lidarad::model::wm

@@ -1,0 +1,181 @@
+// Tests model/wm_nn.cpp: symlog/symexp, two-hot, init, RMSNorm, BlockLinear, latent and policy
+// distributions, free bits.
+#include "model/wm_nn.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace lidarad::model::wm {
+namespace {
+
+TEST(WmNn, SymlogSymexpRoundTrip) {
+  const auto x = torch::tensor({-1e6, -100.0, -1.5, -1e-3, 0.0, 1e-3, 2.0, 37.0, 1e5}, torch::kFloat64);
+  EXPECT_TRUE(torch::allclose(symexp(symlog(x)), x, 1e-9, 1e-12));
+  EXPECT_NEAR(symlog(torch::tensor({std::exp(1.0) - 1.0})).item<double>(), 1.0, 1e-6);
+  EXPECT_NEAR(symlog(torch::tensor({-(std::exp(2.0) - 1.0)})).item<double>(), -2.0, 1e-6);
+}
+
+TEST(WmNn, TwoHotBinsAreSymexpOfUniformGrid) {
+  TwoHot th(255);
+  const auto bins = th.bins(torch::kCPU);
+  ASSERT_EQ(bins.size(0), 255);
+  EXPECT_FLOAT_EQ(bins[127].item<float>(), 0.0f);
+  EXPECT_NEAR(bins[254].item<double>(), std::expm1(20.0), std::expm1(20.0) * 1e-6);
+  EXPECT_NEAR(bins[128].item<double>(), std::expm1(40.0 / 254.0), 1e-6);
+}
+
+TEST(WmNn, TwoHotEncodeDecodeRoundTrip) {
+  TwoHot th(255);
+  const auto y = torch::tensor({-12345.0f, -3.3f, -0.01f, 0.0f, 0.2f, 1.0f, 7.5f, 420.0f});
+  const auto w = th.encode(y);
+  // weights are a distribution over at most two adjacent bins
+  EXPECT_TRUE(torch::allclose(w.sum(-1), torch::ones({8}), 1e-6, 1e-6));
+  EXPECT_TRUE(((w > 0).sum(-1) <= 2).all().item<bool>());
+  // the expectation of the encoding reproduces y, and log of it decodes through mean()
+  const auto expect = (w * th.bins(torch::kCPU)).sum(-1);
+  EXPECT_TRUE(torch::allclose(expect, y, 1e-4, 1e-3));
+  const auto logits = torch::log(w + 1e-30);
+  EXPECT_TRUE(torch::allclose(th.mean(logits), y, 1e-4, 1e-3));
+}
+
+TEST(WmNn, TwoHotOutOfRangeAndExactBin) {
+  TwoHot th(5, -2.0, 2.0);  // bins symexp(-2, -1, 0, 1, 2)
+  const auto w = th.encode(torch::tensor({1e9f, -1e9f, 0.0f}));
+  EXPECT_FLOAT_EQ(w[0][4].item<float>(), 1.0f);
+  EXPECT_FLOAT_EQ(w[1][0].item<float>(), 1.0f);
+  EXPECT_FLOAT_EQ(w[2][2].item<float>(), 1.0f);
+  // halfway between bins 2 and 3 (0 and e-1): equal weights
+  const float mid = static_cast<float>(std::expm1(1.0) / 2.0);
+  const auto h = th.encode(torch::tensor({mid}));
+  EXPECT_NEAR(h[0][2].item<float>(), 0.5f, 1e-6);
+  EXPECT_NEAR(h[0][3].item<float>(), 0.5f, 1e-6);
+}
+
+TEST(WmNn, TwoHotMeanIsExactlyZeroForUniformLogits) {
+  TwoHot th(255);
+  EXPECT_EQ(th.mean(torch::zeros({3, 255})).abs().max().item<float>(), 0.0f);
+  // and a logit shift towards the upper bins gives a positive value
+  auto logits = torch::zeros({255});
+  logits[200] = 3.0;
+  EXPECT_GT(th.mean(logits).item<float>(), 0.0f);
+}
+
+TEST(WmNn, TwoHotLossIsMinimisedAtTarget) {
+  TwoHot th(255);
+  const auto y = torch::tensor({3.0f});
+  const auto good = torch::log(th.encode(y) + 1e-8);
+  const auto bad = torch::log(th.encode(torch::tensor({-3.0f})) + 1e-8);
+  EXPECT_LT(th.loss(good, y).item<float>(), th.loss(bad, y).item<float>());
+}
+
+TEST(WmNn, TruncatedNormalInitStatistics) {
+  torch::manual_seed(1);
+  auto w = torch::empty({400, 256});
+  trunc_normal_(w, 256, 1.0);
+  const double std = 1.1368 / 16.0;
+  EXPECT_LE(w.abs().max().item<double>(), 2.0 * std + 1e-7);
+  // a normal truncated at 2 sigma has variance 0.774 sigma^2, so 1.1368 restores sigma
+  EXPECT_NEAR(w.std().item<double>(), 1.0 / 16.0, 0.02 / 16.0 * 5);
+  auto z = torch::empty({10, 10});
+  trunc_normal_(z, 10, 0.0);
+  EXPECT_EQ(z.abs().max().item<float>(), 0.0f);
+}
+
+TEST(WmNn, RmsNormNormalisesAndScales) {
+  RMSNorm norm(4);
+  const auto x = torch::tensor({{3.0f, -3.0f, 3.0f, -3.0f}});
+  const auto y = norm(x);
+  EXPECT_NEAR(y.pow(2).mean().item<float>(), 9.0f / (9.0f + 1e-4f), 1e-5);
+  {
+    torch::NoGradGuard g;
+    norm->scale.fill_(2.0);
+  }
+  EXPECT_NEAR(norm(x).abs().max().item<float>(), 2.0f * 3.0f / std::sqrt(9.0f + 1e-4f), 1e-5);
+}
+
+TEST(WmNn, BlockLinearIsBlockDiagonal) {
+  torch::manual_seed(0);
+  BlockLinear bl(8, 12, 4);
+  EXPECT_EQ(bl->weight.sizes(), torch::IntArrayRef({4, 2, 3}));
+  auto x = torch::zeros({1, 8});
+  x[0][2] = 1.0;  // only input block 1
+  const auto y = bl(x) - bl->bias;
+  for (int j = 0; j < 12; ++j) {
+    if (j / 3 == 1) {
+      EXPECT_FLOAT_EQ(y[0][j].item<float>(), bl->weight[1][0][j % 3].item<float>());
+    } else {
+      EXPECT_FLOAT_EQ(y[0][j].item<float>(), 0.0f);
+    }
+  }
+  EXPECT_EQ(bl(torch::randn({2, 5, 8})).sizes(), torch::IntArrayRef({2, 5, 12}));
+  EXPECT_THROW(BlockLinear(7, 12, 4), std::invalid_argument);
+}
+
+TEST(WmNn, UnimixProbabilities) {
+  const auto logits = torch::tensor({{{100.0f, 0.0f, 0.0f, 0.0f}}});  // [1, 1, 4]
+  const auto p = unimix_log_probs(logits, 0.01).exp();
+  EXPECT_NEAR(p[0][0][0].item<float>(), 0.99f + 0.0025f, 1e-6);
+  EXPECT_NEAR(p[0][0][1].item<float>(), 0.0025f, 1e-6);
+  EXPECT_NEAR(p.sum().item<float>(), 1.0f, 1e-6);
+  // the floor of every class is unimix / C
+  const auto q = unimix_log_probs(torch::randn({5, 3, 8}) * 50, 0.01).exp();
+  EXPECT_GE(q.min().item<float>(), 0.01f / 8.0f - 1e-7f);
+}
+
+TEST(WmNn, StraightThroughSampleIsOneHotWithProbGradient) {
+  torch::manual_seed(3);
+  auto logits = torch::randn({6, 4, 5}, torch::requires_grad());
+  const auto lp = unimix_log_probs(logits, 0.01);
+  const auto s = sample_onehot_st(lp);
+  EXPECT_TRUE(torch::allclose(s.sum(-1), torch::ones({6, 4})));
+  EXPECT_TRUE(torch::allclose(s.detach(), s.detach().round()));
+  (s * torch::randn({6, 4, 5})).sum().backward();
+  EXPECT_GT(logits.grad().abs().sum().item<float>(), 0.0f);
+}
+
+TEST(WmNn, KlFreeBitsClipsPerSampleAfterSumming) {
+  // two latents; sample 0 has total KL below 1 nat, sample 1 above
+  auto p = torch::tensor({{{0.5f, 0.5f}, {0.5f, 0.5f}}, {{0.99f, 0.01f}, {0.99f, 0.01f}}}).log();
+  auto q = torch::tensor({{{0.6f, 0.4f}, {0.6f, 0.4f}}, {{0.01f, 0.99f}, {0.01f, 0.99f}}}).log();
+  const auto kl = categorical_kl(p, q);  // [2]
+  const double kl0 = 2 * (0.5 * std::log(0.5 / 0.6) + 0.5 * std::log(0.5 / 0.4));
+  EXPECT_NEAR(kl[0].item<double>(), kl0, 1e-5);
+  EXPECT_GT(kl[1].item<double>(), 1.0);
+  const auto fb = free_bits(kl, 1.0);
+  EXPECT_FLOAT_EQ(fb[0].item<float>(), 1.0f);
+  EXPECT_FLOAT_EQ(fb[1].item<float>(), kl[1].item<float>());
+  // per-sample clipping differs from clipping the batch mean
+  EXPECT_GT(fb.mean().item<float>(), std::max(1.0f, kl.mean().item<float>()));
+  // no gradient flows through a clipped sample
+  auto qq = q.clone().requires_grad_(true);
+  free_bits(categorical_kl(p, qq), 1.0).sum().backward();
+  EXPECT_EQ(qq.grad()[0].abs().sum().item<float>(), 0.0f);
+  EXPECT_GT(qq.grad()[1].abs().sum().item<float>(), 0.0f);
+}
+
+TEST(WmNn, BoundedNormalRangesAndLogProb) {
+  const auto out = torch::tensor({{100.0f, -100.0f, 100.0f, -100.0f}});  // [1, 2A]
+  const auto d = BoundedNormal::from_head(out);
+  EXPECT_NEAR(d.mean[0][0].item<float>(), 1.0f, 1e-6);
+  EXPECT_NEAR(d.mean[0][1].item<float>(), -1.0f, 1e-6);
+  EXPECT_NEAR(d.std[0][0].item<float>(), 1.0f, 1e-6);
+  EXPECT_NEAR(d.std[0][1].item<float>(), 0.1f, 1e-6);
+  const auto zero = BoundedNormal::from_head(torch::zeros({1, 2}));
+  EXPECT_NEAR(zero.std.item<float>(), 0.9f / (1.0f + std::exp(-2.0f)) + 0.1f, 1e-6);
+  // log density of a diagonal Normal at its mean
+  const double expect = -std::log(zero.std.item<double>()) - 0.5 * std::log(2 * M_PI);
+  EXPECT_NEAR(zero.log_prob(zero.mean).item<double>(), expect, 1e-5);
+  EXPECT_NEAR(zero.entropy().item<double>(), std::log(zero.std.item<double>()) + 0.5 + 0.5 * std::log(2 * M_PI),
+              1e-5);
+}
+
+TEST(WmNn, BernoulliLogProbMatchesDefinition) {
+  const Bernoulli b{torch::tensor({0.3f})};
+  const double p = 1.0 / (1.0 + std::exp(-0.3));
+  EXPECT_NEAR(b.log_prob(torch::tensor({1.0f})).item<double>(), std::log(p), 1e-6);
+  EXPECT_NEAR(b.log_prob(torch::tensor({0.25f})).item<double>(), 0.25 * std::log(p) + 0.75 * std::log(1 - p), 1e-6);
+}
+
+}  // namespace
+}  // namespace lidarad::model::wm

@@ -1,0 +1,53 @@
+// Tests model/wm_options.cpp: presets, validation, YAML round trip and unknown keys.
+#include <gtest/gtest.h>
+
+#include "model/wm_agent.h"
+
+namespace lidarad::model::wm {
+namespace {
+
+TEST(WmOptions, PresetsSetSizes) {
+  WorldModelOptions o;
+  EXPECT_EQ(o.size, "cpu");
+  EXPECT_EQ(o.deter, 256);
+  o.apply_size_preset("deter512");
+  EXPECT_EQ(o.deter, 512);
+  EXPECT_EQ(o.hidden, 256);
+  EXPECT_EQ(o.units, 256);
+  EXPECT_EQ(o.classes, 16);
+  o.apply_size_preset("size12m");
+  EXPECT_EQ(o.deter, 2048);
+  o.apply_size_preset("size1m");
+  EXPECT_EQ(o.hidden, 64);
+  EXPECT_EQ(o.classes, 4);
+  EXPECT_THROW(o.apply_size_preset("size7m"), std::invalid_argument);
+}
+
+TEST(WmOptions, YamlRoundTrip) {
+  auto o = WorldModelOptions::from_yaml_string(
+      "method: r2dreamer\nsize: deter512\nunits: 64\ntrain_ratio: 64\nseed: 12\n"
+      "optimizer: {kind: adam, lr: 0.001, warmup: 10}\n");
+  EXPECT_EQ(o.method, "r2dreamer");
+  EXPECT_EQ(o.deter, 512);   // from the preset
+  EXPECT_EQ(o.units, 64);    // explicit key overrides the preset
+  EXPECT_EQ(o.seed, 12u);
+  EXPECT_EQ(o.optimizer.kind, "adam");
+  EXPECT_DOUBLE_EQ(o.optimizer.lr, 1e-3);
+  const auto back = WorldModelOptions::from_yaml_string(o.to_yaml());
+  EXPECT_EQ(back.to_yaml(), o.to_yaml());
+  EXPECT_EQ(back.units, 64);
+  EXPECT_DOUBLE_EQ(back.gamma, 1.0 - 1.0 / 333.0);
+}
+
+TEST(WmOptions, RejectsUnknownKeysAndBadValues) {
+  EXPECT_THROW(WorldModelOptions::from_yaml_string("detr: 512\n"), std::invalid_argument);
+  EXPECT_THROW(WorldModelOptions::from_yaml_string("optimizer: {lrr: 1}\n"), std::invalid_argument);
+  EXPECT_THROW(WorldModelOptions::from_yaml_string("method: planet\n"), std::invalid_argument);
+  EXPECT_THROW(WorldModelOptions::from_yaml_string("deter: abc\n"), std::invalid_argument);
+  EXPECT_THROW(WorldModelOptions::from_yaml_string("deter: 20\n"), std::invalid_argument);  // not / 8 blocks
+  EXPECT_THROW(WorldModelOptions::from_yaml_string("device: tpu\n"), std::invalid_argument);
+  EXPECT_NO_THROW(WorldModelOptions::from_yaml_string(""));
+}
+
+}  // namespace
+}  // namespace lidarad::model::wm
