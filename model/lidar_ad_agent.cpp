@@ -79,8 +79,8 @@ std::vector<wm::LossTerm> DlirRepresentationLoss::compute(const wm::Representati
 ArcClLoss::ArcClLoss(const ArcOptions& options) : options_(options) { options_.validate(); }
 
 std::vector<wm::LossTerm> ArcClLoss::compute(const wm::WorldModelLossInput& input) {
-  if (!input.states) throw std::invalid_argument("ArcClLoss: no posterior states in the input");
-  const std::shared_ptr<wm::RssmImpl> rssm = input.rssm.ptr();
+  if (!input.states || !input.rssm) throw std::invalid_argument("ArcClLoss: the input needs the posterior states and the RSSM");
+  const std::shared_ptr<wm::RssmImpl> rssm = input.rssm;
   const bool sample = options_.sample_prior;
   ArcRssm<wm::RssmState> iface;
   iface.prior_step = [rssm, sample](const wm::RssmState& s, const torch::Tensor& d) {

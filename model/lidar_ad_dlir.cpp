@@ -42,25 +42,25 @@ DlirEncoderImpl::DlirEncoderImpl(const ObservationSpec& spec, const DlirOptions&
   nav_ = spec.group("navigation");
   lidar_ = spec.group("lidar");
   const int64_t e = options_.units;
-  enc_ego_ = register_module("enc_ego", LidarAdMlp(ego_.size, e, options_.encoder_layers));
-  enc_nav_ = register_module("enc_nav", LidarAdMlp(nav_.size, e, options_.encoder_layers));
-  enc_lidar_ = register_module("enc_lidar", LidarAdMlp(lidar_.size, e, options_.encoder_layers));
-  enc_risk_ = register_module("enc_risk", LidarAdMlp(risk_.dim(), e, options_.encoder_layers));
+  enc_ego_ = register_module("enc_ego", wm::MLP(ego_.size, e, options_.encoder_layers));
+  enc_nav_ = register_module("enc_nav", wm::MLP(nav_.size, e, options_.encoder_layers));
+  enc_lidar_ = register_module("enc_lidar", wm::MLP(lidar_.size, e, options_.encoder_layers));
+  enc_risk_ = register_module("enc_risk", wm::MLP(risk_.dim(), e, options_.encoder_layers));
   pair_proj_ = register_module("pair_proj", torch::nn::ModuleList());
   pair_psi_ = register_module("pair_psi", torch::nn::ModuleList());
   int64_t interaction_dim = e;
   for (int p = 0; p < 3; ++p) {
     auto w = torch::nn::Linear(torch::nn::LinearOptions(e, e).bias(false));
-    lidar_ad_init_linear(w);
+    wm::init_linear_(w);
     pair_proj_->push_back(w);
-    auto psi = LidarAdMlp(e, e, options_.interaction_layers);
+    auto psi = wm::MLP(e, e, options_.interaction_layers);
     interaction_dim = psi->out_dim();
     pair_psi_->push_back(psi);
   }
   gate_ = torch::nn::Linear(torch::nn::LinearOptions(4 * e, 3).bias(true));
-  lidar_ad_init_linear(gate_);
+  wm::init_linear_(gate_);
   register_module("gate", gate_);
-  fuse_ = register_module("fuse", LidarAdMlp(4 * e + 3 * interaction_dim, e, options_.fuse_layers));
+  fuse_ = register_module("fuse", wm::MLP(4 * e + 3 * interaction_dim, e, options_.fuse_layers));
   out_dim_ = fuse_->out_dim();
 }
 
@@ -71,10 +71,10 @@ DlirOutput DlirEncoderImpl::forward(const torch::Tensor& obs_in) {
   const auto obs = obs_in.to(torch::kFloat);
   DlirOutput out;
   out.risk = risk_.compute(obs).g;
-  out.e_ego = enc_ego_->forward(lidar_ad_symlog(obs.narrow(-1, ego_.offset, ego_.size)));
-  out.e_nav = enc_nav_->forward(lidar_ad_symlog(obs.narrow(-1, nav_.offset, nav_.size)));
-  out.e_lidar = enc_lidar_->forward(lidar_ad_symlog(obs.narrow(-1, lidar_.offset, lidar_.size)));
-  out.e_risk = enc_risk_->forward(lidar_ad_symlog(out.risk));
+  out.e_ego = enc_ego_->forward(wm::symlog(obs.narrow(-1, ego_.offset, ego_.size)));
+  out.e_nav = enc_nav_->forward(wm::symlog(obs.narrow(-1, nav_.offset, nav_.size)));
+  out.e_lidar = enc_lidar_->forward(wm::symlog(obs.narrow(-1, lidar_.offset, lidar_.size)));
+  out.e_risk = enc_risk_->forward(wm::symlog(out.risk));
 
   const auto context = torch::cat({out.e_ego, out.e_nav, out.e_lidar, out.e_risk}, -1);
   out.gates = torch::sigmoid(gate_->forward(context));
@@ -91,7 +91,7 @@ DlirOutput DlirEncoderImpl::forward(const torch::Tensor& obs_in) {
   std::vector<torch::Tensor> fused = {out.e_ego, out.e_nav, out.e_lidar, out.e_risk};
   for (int p = 0; p < 3; ++p) {
     const auto projected = pair_proj_[p]->as<torch::nn::Linear>()->forward(*pairs[p].n);
-    const auto feature = pair_psi_[p]->as<LidarAdMlp>()->forward(*pairs[p].m * projected);
+    const auto feature = pair_psi_[p]->as<wm::MLPImpl>()->forward(*pairs[p].m * projected);
     const auto gate = out.gates.narrow(-1, p, 1);
     out.interactions.push_back(DlirInteraction{pairs[p].first, pairs[p].second, feature, gate});
     fused.push_back(gate * feature);
@@ -144,9 +144,9 @@ DlirLossImpl::DlirLossImpl(int64_t feat_dim, int64_t embed_dim, int64_t risk_dim
   proj_state_ = torch::nn::Linear(torch::nn::LinearOptions(feat_dim, proj).bias(false));
   proj_embedding_ = torch::nn::Linear(torch::nn::LinearOptions(embed_dim, proj).bias(false));
   weight_head_ = torch::nn::Linear(torch::nn::LinearOptions(risk_dim, proj).bias(true));
-  lidar_ad_init_linear(proj_state_);
-  lidar_ad_init_linear(proj_embedding_);
-  lidar_ad_init_linear(weight_head_);
+  wm::init_linear_(proj_state_);
+  wm::init_linear_(proj_embedding_);
+  wm::init_linear_(weight_head_);
   register_module("proj_state", proj_state_);
   register_module("proj_embedding", proj_embedding_);
   register_module("weight_head", weight_head_);

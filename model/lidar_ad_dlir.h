@@ -18,7 +18,7 @@
 #include <torch/torch.h>
 
 #include "core/observation_spec.h"
-#include "model/lidar_ad_layers.h"
+#include "model/wm_nn.h"
 #include "model/lidar_ad_risk.h"
 
 namespace lidarad::model {
@@ -102,11 +102,11 @@ class DlirEncoderImpl : public torch::nn::Module {
   ObservationGroup ego_, nav_, lidar_;
   DlirOptions options_;
   RiskDescriptor risk_;
-  LidarAdMlp enc_ego_{nullptr}, enc_nav_{nullptr}, enc_lidar_{nullptr}, enc_risk_{nullptr};
+  wm::MLP enc_ego_{nullptr}, enc_nav_{nullptr}, enc_lidar_{nullptr}, enc_risk_{nullptr};
   torch::nn::ModuleList pair_proj_;  // W_mn, Linear(units -> units), no bias
   torch::nn::ModuleList pair_psi_;   // psi_mn
   torch::nn::Linear gate_{nullptr};  // all w_mn, b_mn: Linear(4 units -> 3)
-  LidarAdMlp fuse_{nullptr};
+  wm::MLP fuse_{nullptr};
   int64_t out_dim_ = 0;
 };
 TORCH_MODULE(DlirEncoder);

@@ -78,9 +78,9 @@ ResidualActorImpl::ResidualActorImpl(int64_t feat_dim, int64_t action_dim, const
   options_.validate();
   actor_.validate();
   if (feat_dim <= 0 || action_dim <= 0) throw std::invalid_argument("ResidualActor: feat_dim, action_dim > 0");
-  trunk_ = register_module("trunk", LidarAdMlp(feat_dim + action_dim, actor_.units, actor_.layers));
+  trunk_ = register_module("trunk", wm::MLP(feat_dim + action_dim, actor_.units, actor_.layers));
   head_ = torch::nn::Linear(torch::nn::LinearOptions(trunk_->out_dim(), 2 * action_dim).bias(true));
-  lidar_ad_init_linear(head_, actor_.outscale);
+  wm::init_linear_(head_, actor_.outscale);
   register_module("head", head_);
 }
 
@@ -100,7 +100,7 @@ ResidualPolicy ResidualActorImpl::forward(const torch::Tensor& feat, const torch
 ActionEmbeddingImpl::ActionEmbeddingImpl(int64_t action_dim, const RawmOptions& options) : action_dim_(action_dim) {
   options.validate();
   if (action_dim <= 0) throw std::invalid_argument("ActionEmbedding: action_dim must be > 0");
-  mlp_ = register_module("mlp", LidarAdMlp(2 * action_dim, options.act_embed_units, options.act_embed_layers));
+  mlp_ = register_module("mlp", wm::MLP(2 * action_dim, options.act_embed_units, options.act_embed_layers));
 }
 
 torch::Tensor ActionEmbeddingImpl::forward(const torch::Tensor& a, const torch::Tensor& du) {

@@ -12,7 +12,7 @@
 
 #include <torch/torch.h>
 
-#include "model/lidar_ad_layers.h"
+#include "model/wm_nn.h"
 
 namespace lidarad::model {
 
@@ -105,7 +105,7 @@ class ResidualActorImpl : public torch::nn::Module {
   RawmOptions options_;
   ResidualActorOptions actor_;
   int64_t action_dim_;
-  LidarAdMlp trunk_{nullptr};
+  wm::MLP trunk_{nullptr};
   torch::nn::Linear head_{nullptr};  // -> [mean, s] per action component
 };
 TORCH_MODULE(ResidualActor);
@@ -122,7 +122,7 @@ class ActionEmbeddingImpl : public torch::nn::Module {
 
  private:
   int64_t action_dim_;
-  LidarAdMlp mlp_{nullptr};
+  wm::MLP mlp_{nullptr};
 };
 TORCH_MODULE(ActionEmbedding);
 

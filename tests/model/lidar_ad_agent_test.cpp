@@ -2,6 +2,7 @@
 // tiny size without NaN; the action parametrisations follow RAWM; the hooks route the right losses.
 #include "model/lidar_ad_agent.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -109,7 +110,8 @@ TEST_P(LidarAdAgentMethods, BuildsActsAndUpdatesWithoutNan) {
   EXPECT_EQ(agent->nets()->transition->dim(), expected_dim) << method;
 
   // the agent keeps acting after the update
-  EXPECT_TRUE(agent->act(random_obs(*std::make_unique<std::mt19937>(1), tiny_spec().dim()), false).action.is_finite());
+  std::mt19937 rng(1);
+  EXPECT_TRUE(agent->act(random_obs(rng, tiny_spec().dim()), false).action.is_finite());
 }
 
 INSTANTIATE_TEST_SUITE_P(AllMethods, LidarAdAgentMethods,
