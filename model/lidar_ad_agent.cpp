@@ -79,7 +79,9 @@ std::vector<wm::LossTerm> DlirRepresentationLoss::compute(const wm::Representati
 ArcClLoss::ArcClLoss(const ArcOptions& options) : options_(options) { options_.validate(); }
 
 std::vector<wm::LossTerm> ArcClLoss::compute(const wm::WorldModelLossInput& input) {
-  if (!input.states || !input.rssm) throw std::invalid_argument("ArcClLoss: the input needs the posterior states and the RSSM");
+  if (!input.states || !input.rssm) {
+    throw std::invalid_argument("ArcClLoss: the input needs the posterior states and the RSSM");
+  }
   const std::shared_ptr<wm::RssmImpl> rssm = input.rssm;
   const bool sample = options_.sample_prior;
   ArcRssm<wm::RssmState> iface;
@@ -88,6 +90,7 @@ std::vector<wm::LossTerm> ArcClLoss::compute(const wm::WorldModelLossInput& inpu
   };
   iface.feature = [rssm](const wm::RssmState& s) { return rssm->feat(s); };
   iface.time_slice = slice_time;
+  iface.select_rows = [](const wm::RssmState& s, const torch::Tensor& index) { return s.select(index); };
   const auto out = arc_cl_loss(input.states->post, input.transition_inputs, input.is_first, iface, options_);
   return {{"wm/arc", out.loss, options_.loss_scale}, {"wm/arc_accuracy", out.accuracy, 0.0}};
 }

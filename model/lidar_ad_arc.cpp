@@ -6,6 +6,7 @@ void ArcOptions::validate() const {
   if (horizon < 1) throw std::invalid_argument("ArcOptions: horizon K must be >= 1, got " + std::to_string(horizon));
   if (!(temperature > 0.0)) throw std::invalid_argument("ArcOptions: temperature must be > 0");
   if (!(loss_scale >= 0.0)) throw std::invalid_argument("ArcOptions: loss_scale must be >= 0");
+  if (max_starts < 0) throw std::invalid_argument("ArcOptions: max_starts must be >= 0 (0: all start points)");
 }
 
 InfoNceResult info_nce_cosine(const torch::Tensor& queries, const torch::Tensor& keys, double temperature) {

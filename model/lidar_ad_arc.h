@@ -23,6 +23,8 @@ struct ArcOptions {
   double loss_scale = 0.1;    ///< lambda_ARC in the world-model loss (eq. 39)
   bool detach_target = true;  ///< stop-gradient on the target posterior feature feat(s_q_{t+K})
   bool sample_prior = true;   ///< prior steps draw z (straight-through), as imagination does; false: the mode
+  int max_starts = 0;         ///< 0: every valid start point; > 0: a uniform random subset of at most this
+                              ///< many (drawn with torch's generator), to bound the K-step rollout's cost
 
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
@@ -35,6 +37,7 @@ struct ArcOptions {
     v("loss_scale", loss_scale);
     v("detach_target", detach_target);
     v("sample_prior", sample_prior);
+    v("max_starts", max_starts);
   }
 };
 
@@ -61,6 +64,10 @@ struct ArcRssm {
   /// The states at times [t0, t0 + len) of a state sequence [B, T], flattened b-major to [B * len]
   /// (row b * len + j holds time t0 + j of sequence b).
   std::function<State(const State&, int64_t t0, int64_t len)> time_slice;
+  /// Rows `index` ([M'] long) of a state [M]. Optional: with it, dropped start points are removed
+  /// before the rollout (cheaper); without it they are removed afterwards, and max_starts > 0 is
+  /// rejected.
+  std::function<State(const State&, const torch::Tensor& index)> select_rows;
 };
 
 /// What arc_cl_loss returns.
@@ -80,6 +87,7 @@ torch::Tensor arc_valid_starts(const torch::Tensor& is_first, int64_t horizon);
 /// through the start states); transition_inputs d [B, T, D_d] (d_t is the input that takes s_t to
 /// s_{t+1}, built from the replayed a_t and du_t); is_first [B, T] or an undefined tensor (then all
 /// start points are used). Throws std::invalid_argument when T <= K or the shapes disagree.
+/// With options.max_starts > 0 the subset is drawn with torch's default generator.
 template <class State>
 ArcLossOutput arc_cl_loss(const State& posterior, const torch::Tensor& transition_inputs, const torch::Tensor& is_first,
                           const ArcRssm<State>& rssm, const ArcOptions& options) {
@@ -98,22 +106,41 @@ ArcLossOutput arc_cl_loss(const State& posterior, const torch::Tensor& transitio
                                 " must exceed the horizon K = " + std::to_string(k));
   }
   const int64_t len = t - k;
-  // roll every start point K prior steps with its own replayed inputs
-  State state = rssm.time_slice(posterior, 0, len);
-  for (int64_t i = 0; i < k; ++i) {
-    const auto d = transition_inputs.slice(1, i, i + len).reshape({b * len, transition_inputs.size(2)});
-    state = rssm.prior_step(state, d);
-  }
-  auto predicted = rssm.feature(state);
-  auto target = rssm.feature(rssm.time_slice(posterior, k, len));
-  if (options.detach_target) target = target.detach();
+  const auto long_options = torch::TensorOptions().dtype(torch::kLong).device(transition_inputs.device());
+  // the start points (b-major rows of [B * len]) that enter the loss; undefined: all of them
+  torch::Tensor rows;
   if (is_first.defined()) {
     if (is_first.dim() != 2 || is_first.size(0) != b || is_first.size(1) != t) {
       throw std::invalid_argument("arc_cl_loss: is_first must be [B, T] like transition_inputs");
     }
-    const auto valid = arc_valid_starts(is_first, k);
-    predicted = predicted.index({valid});
-    target = target.index({valid});
+    rows = arc_valid_starts(is_first, k).nonzero().squeeze(1);
+  }
+  if (options.max_starts > 0) {
+    if (!rssm.select_rows) throw std::invalid_argument("arc_cl_loss: max_starts > 0 needs select_rows");
+    if (!rows.defined()) rows = torch::arange(b * len, long_options);
+    if (rows.size(0) > options.max_starts) {
+      rows = rows.index_select(0, torch::randperm(rows.size(0), long_options).slice(0, 0, options.max_starts));
+    }
+  }
+  const bool select_first = rows.defined() && static_cast<bool>(rssm.select_rows);
+  State state = rssm.time_slice(posterior, 0, len);
+  State target_state = rssm.time_slice(posterior, k, len);
+  if (select_first) {
+    state = rssm.select_rows(state, rows);
+    target_state = rssm.select_rows(target_state, rows);
+  }
+  // roll every start point K prior steps with its own replayed inputs
+  for (int64_t i = 0; i < k; ++i) {
+    auto d = transition_inputs.slice(1, i, i + len).reshape({b * len, transition_inputs.size(2)});
+    if (select_first) d = d.index_select(0, rows);
+    state = rssm.prior_step(state, d);
+  }
+  auto predicted = rssm.feature(state);
+  auto target = rssm.feature(target_state);
+  if (options.detach_target) target = target.detach();
+  if (rows.defined() && !select_first) {
+    predicted = predicted.index_select(0, rows);
+    target = target.index_select(0, rows);
   }
   ArcLossOutput out;
   out.num_starts = predicted.size(0);

@@ -20,6 +20,7 @@ struct ToyRssm {
     r.time_slice = [](const torch::Tensor& s, int64_t t0, int64_t len) {
       return s.slice(1, t0, t0 + len).reshape({-1, s.size(2)});
     };
+    r.select_rows = [](const torch::Tensor& s, const torch::Tensor& index) { return s.index_select(0, index); };
     return r;
   }
 };
@@ -148,6 +149,41 @@ TEST(LidarAdArc, StartsWhoseChainCrossesAnEpisodeStartAreDropped) {
   EXPECT_TRUE(torch::isfinite(out.loss).item<bool>());
 }
 
+TEST(LidarAdArc, DroppingStartsBeforeOrAfterTheRolloutGivesTheSameLoss) {
+  torch::manual_seed(5);
+  ArcOptions options;
+  options.horizon = 2;
+  auto is_first = torch::zeros({3, 6});
+  is_first[1][3] = 1.0f;
+  const auto posterior = torch::randn({3, 6, 4}, torch::kDouble);
+  const auto d = torch::randn({3, 6, 4}, torch::kDouble);
+  const ToyRssm toy{torch::randn({4, 4}, torch::kDouble) * 0.5};
+  const auto before = arc_cl_loss(posterior, d, is_first, toy.interface(), options);
+  auto late = toy.interface();
+  late.select_rows = nullptr;  // mask after the rollout instead
+  const auto after = arc_cl_loss(posterior, d, is_first, late, options);
+  EXPECT_EQ(before.num_starts, 3 * 4 - 2);
+  EXPECT_EQ(after.num_starts, before.num_starts);
+  EXPECT_NEAR(before.loss.item<double>(), after.loss.item<double>(), 1e-12);
+}
+
+TEST(LidarAdArc, MaxStartsDrawsASubset) {
+  torch::manual_seed(6);
+  ArcOptions options;
+  options.horizon = 2;
+  options.max_starts = 5;
+  const auto posterior = torch::randn({3, 6, 4}, torch::kDouble);
+  auto d = torch::zeros({3, 6, 4}, torch::kDouble);
+  d.slice(1, 0, 5).copy_(posterior.slice(1, 1, 6) - posterior.slice(1, 0, 5));
+  const ToyRssm toy{torch::eye(4, torch::kDouble)};
+  const auto out = arc_cl_loss(posterior, d, torch::Tensor(), toy.interface(), options);
+  EXPECT_EQ(out.num_starts, 5);
+  EXPECT_DOUBLE_EQ(out.accuracy.item<double>(), 1.0);  // exact chains: each prediction matches its own target
+  auto no_select = toy.interface();
+  no_select.select_rows = nullptr;
+  EXPECT_THROW(arc_cl_loss(posterior, d, torch::Tensor(), no_select, options), std::invalid_argument);
+}
+
 TEST(LidarAdArc, RejectsTooShortSequencesAndBadOptions) {
   ArcOptions options;  // K = 10
   const ToyRssm toy{torch::eye(3)};
@@ -164,6 +200,8 @@ TEST(LidarAdArc, DefaultsFollowTheSpec) {
   EXPECT_DOUBLE_EQ(o.temperature, 0.1);
   EXPECT_DOUBLE_EQ(o.loss_scale, 0.1);
   EXPECT_TRUE(o.detach_target);
+  EXPECT_TRUE(o.sample_prior);
+  EXPECT_EQ(o.max_starts, 0);
 }
 
 }  // namespace
