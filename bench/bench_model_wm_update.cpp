@@ -3,7 +3,7 @@
 //
 // Usage: bench_model_wm_update [--method dreamerv3|r2dreamer] [--deter 512] [--hidden 256]
 //        [--units 256] [--classes 16] [--batch 16] [--length 64] [--horizon 15] [--repeats 5]
-//        [--act-repeats 2000] [--threads N]
+//        [--act-repeats 2000] [--threads N] [--profile trace.json]
 // Run with OMP_NUM_THREADS / OPENBLAS_NUM_THREADS set deliberately; the program prints them.
 #include <algorithm>
 #include <chrono>
@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <torch/csrc/autograd/profiler_legacy.h>
 
 #include "model/wm_agent.h"
 
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
   CLI::App app("world-model update benchmark");
   WorldModelOptions o;
   int repeats = 5, act_repeats = 2000, threads = 0;
+  std::string profile;
   app.add_option("--method", o.method, "dreamerv3 or r2dreamer");
   app.add_option("--deter", o.deter, "GRU size");
   app.add_option("--hidden", o.hidden, "RSSM hidden width");
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
   app.add_option("--repeats", repeats, "timed updates (after one warm-up)");
   app.add_option("--act-repeats", act_repeats, "timed act() calls");
   app.add_option("--threads", threads, "torch::set_num_threads (0: leave LibTorch's default)");
+  app.add_option("--profile", profile, "write a chrome trace of one extra update to this file");
   CLI11_PARSE(app, argc, argv);
   if (threads > 0) torch::set_num_threads(threads);
   o.size = "bench";
@@ -111,6 +114,12 @@ int main(int argc, char** argv) {
   std::printf("update medians over %d (s): sample %.4f | wm forward %.4f | imagination %.4f | actor-critic forward "
               "%.4f | backward %.4f | optimizer %.4f | total %.4f\n",
               repeats, median(sample), median(wm), median(im), median(ac), median(bw), median(op), median(total));
+
+  if (!profile.empty()) {
+    auto batch = agent.replay().sample(o.batch, o.length, agent.device());
+    torch::autograd::profiler::RecordProfile guard(profile);
+    agent.train_step(batch);
+  }
 
   // act latency at batch 1
   std::vector<double> lat;

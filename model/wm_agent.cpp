@@ -6,6 +6,9 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <stdexcept>
 
 #include "model/checkpoint.h"
@@ -56,6 +59,13 @@ WorldModelAgent::WorldModelAgent(const ObservationSpec& spec, const WorldModelOp
   if (spec.dim() <= 0 || spec.action_dim <= 0) {
     throw std::invalid_argument("WorldModelAgent: the observation spec needs groups and action_dim > 0");
   }
+  if (options_.flush_denormal) at::globalContext().setFlushDenormal(true);
+#ifdef __GLIBC__
+  if (options_.tune_malloc) {
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  }
+#endif
   torch::manual_seed(options_.seed);
   const auto& o = options_;
   const int64_t a_dim = spec.action_dim;

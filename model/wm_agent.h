@@ -66,6 +66,13 @@ struct WorldModelOptions {
   OptimizerOptions optimizer;  ///< AGC + LaProp defaults
   uint64_t seed = 0;           ///< torch init / sampling and replay sampler seed
   std::string device = "cpu";  ///< "cpu" or "cuda"
+  /// Flush denormal floats to zero (process-wide, at::globalContext().setFlushDenormal) when the agent is
+  /// built: tiny gradients and probabilities otherwise slow CPU updates down several-fold.
+  bool flush_denormal = true;
+  /// glibc only: keep freed memory in the heap (mallopt M_MMAP_THRESHOLD / M_TRIM_THRESHOLD 1 GiB)
+  /// when the agent is built, so the large per-update temporaries are not page-faulted afresh on
+  /// every update (measured 2.5x on the actor-critic phase). Process-wide; the heap keeps its peak.
+  bool tune_malloc = true;
 
   /// Sets the sizes of preset `name`; throws std::invalid_argument for an unknown name.
   void apply_size_preset(const std::string& name);

@@ -87,22 +87,40 @@ TwoHot::TwoHot(int64_t num_bins, double low, double high) : num_bins_(num_bins) 
 
 torch::Tensor TwoHot::bins(const torch::Device& device) const { return bins_.to(device); }
 
-torch::Tensor TwoHot::encode(const torch::Tensor& y_in) const {
+namespace {
+// the two neighbouring bins of every y and their weights, each [...]
+struct TwoHotPair {
+  torch::Tensor below, above;      // bin indices, long
+  torch::Tensor w_below, w_above;  // weights, float32, summing to 1
+};
+
+TwoHotPair twohot_pair(const torch::Tensor& bins_cpu, int64_t k, const torch::Tensor& y_in) {
   torch::NoGradGuard no_grad;
-  const auto y = y_in.detach().to(torch::kFloat32).unsqueeze(-1);  // [..., 1]
-  const auto bins = bins_.to(y.device());                           // [K]
-  const int64_t k = num_bins_;
-  auto below = ((bins <= y).to(torch::kLong).sum(-1) - 1).clamp(0, k - 1);  // [...]
-  auto above = (k - (bins > y).to(torch::kLong).sum(-1)).clamp(0, k - 1);   // [...]
+  const auto y = y_in.detach().to(torch::kFloat32).contiguous();
+  const auto bins = bins_cpu.to(y.device());
+  // below = number of bins <= y minus one; above = first bin > y
+  const auto count_le = torch::searchsorted(bins, y, /*out_int32=*/false, /*right=*/true);
+  const auto below = (count_le - 1).clamp(0, k - 1);
+  const auto above = count_le.clamp(0, k - 1);
   const auto equal = below == above;
-  const auto ys = y.squeeze(-1);
-  auto dist_below = torch::where(equal, torch::ones_like(ys), torch::abs(bins.index({below}) - ys));
-  auto dist_above = torch::where(equal, torch::ones_like(ys), torch::abs(bins.index({above}) - ys));
+  const auto b_lo = bins.index({below}), b_hi = bins.index({above});
+  const auto ones = torch::ones_like(y);
+  const auto dist_below = torch::where(equal, ones, torch::abs(b_lo - y));
+  const auto dist_above = torch::where(equal, ones, torch::abs(b_hi - y));
   const auto total = dist_below + dist_above;
-  const auto w_below = (dist_above / total).unsqueeze(-1);
-  const auto w_above = (dist_below / total).unsqueeze(-1);
-  namespace F = torch::nn::functional;
-  return F::one_hot(below, k).to(torch::kFloat32) * w_below + F::one_hot(above, k).to(torch::kFloat32) * w_above;
+  return {below, above, dist_above / total, dist_below / total};
+}
+}  // namespace
+
+torch::Tensor TwoHot::encode(const torch::Tensor& y) const {
+  torch::NoGradGuard no_grad;
+  const auto p = twohot_pair(bins_, num_bins_, y);
+  auto shape = y.sizes().vec();
+  shape.push_back(num_bins_);
+  auto w = torch::zeros(shape, y.options().dtype(torch::kFloat32));
+  w.scatter_add_(-1, p.below.unsqueeze(-1), p.w_below.unsqueeze(-1));
+  w.scatter_add_(-1, p.above.unsqueeze(-1), p.w_above.unsqueeze(-1));
+  return w;
 }
 
 torch::Tensor TwoHot::mean(const torch::Tensor& logits) const {
@@ -122,7 +140,13 @@ torch::Tensor TwoHot::mean(const torch::Tensor& logits) const {
 }
 
 torch::Tensor TwoHot::loss(const torch::Tensor& logits, const torch::Tensor& y) const {
-  return -(encode(y).to(logits.dtype()) * torch::log_softmax(logits, -1)).sum(-1);
+  // -(w_below * log p[below] + w_above * log p[above]): the same as -sum(encode(y) * log p)
+  // without building the [..., K] target
+  const auto p = twohot_pair(bins_, num_bins_, y);
+  const auto logp = torch::log_softmax(logits, -1);
+  const auto lo = logp.gather(-1, p.below.unsqueeze(-1)).squeeze(-1);
+  const auto hi = logp.gather(-1, p.above.unsqueeze(-1)).squeeze(-1);
+  return -(p.w_below.to(logits.dtype()) * lo + p.w_above.to(logits.dtype()) * hi);
 }
 
 torch::Tensor unimix_log_probs(const torch::Tensor& logits, double unimix) {

@@ -123,6 +123,8 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"scale_repval", field(&O::scale_repval)},
       {"seed", field(&O::seed)},
       {"device", field(&O::device)},
+      {"flush_denormal", field(&O::flush_denormal)},
+      {"tune_malloc", field(&O::tune_malloc)},
   };
   return f;
 }

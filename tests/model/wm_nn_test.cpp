@@ -61,6 +61,15 @@ TEST(WmNn, TwoHotMeanIsExactlyZeroForUniformLogits) {
   EXPECT_GT(th.mean(logits).item<float>(), 0.0f);
 }
 
+TEST(WmNn, TwoHotLossEqualsCrossEntropyWithEncoding) {
+  TwoHot th(255);
+  torch::manual_seed(2);
+  const auto logits = torch::randn({4, 3, 255});
+  const auto y = torch::randn({4, 3}) * 50;
+  const auto ce = -(th.encode(y) * torch::log_softmax(logits, -1)).sum(-1);
+  EXPECT_TRUE(torch::allclose(th.loss(logits, y), ce, 1e-5, 1e-5));
+}
+
 TEST(WmNn, TwoHotLossIsMinimisedAtTarget) {
   TwoHot th(255);
   const auto y = torch::tensor({3.0f});
