@@ -63,9 +63,15 @@ torch::Tensor RssmImpl::core(const torch::Tensor& deter, const torch::Tensor& st
   const auto x = torch::cat({torch::silu(h_norm_(h_in_(deter))), torch::silu(z_norm_(z_in_(stoch_flat))),
                              torch::silu(a_norm_(a_in_(a)))},
                             -1);                                                           // [B, 3H]
-  auto y = torch::cat({deter.reshape({n, g, o.deter / g}), x.unsqueeze(1).expand({n, g, x.size(-1)})}, -1)
-               .reshape({n, -1});                                                          // [B, G*(D/G+3H)]
-  for (size_t i = 0; i < dyn_.size(); ++i) y = torch::silu(dyn_norm_[i](dyn_[i](y)));
+  // first dynamics layer: block g maps [h_g; x] with weight[g] = [D/G + 3H, D/G]. The x rows of all
+  // blocks side by side form one dense [3H, D] matrix, so the G copies of x are never built.
+  const int64_t dg = o.deter / g, xin = x.size(-1);
+  const auto& w = dyn_[0]->weight;                                                      // [G, D/G + 3H, D/G]
+  const auto w_h = w.narrow(1, 0, dg);                                                  // [G, D/G, D/G]
+  const auto w_x = w.narrow(1, dg, xin).permute({1, 0, 2}).reshape({xin, o.deter});     // [3H, D]
+  const auto yh = torch::bmm(deter.reshape({n, g, dg}).transpose(0, 1), w_h).transpose(0, 1).reshape({n, o.deter});
+  auto y = torch::silu(dyn_norm_[0](torch::addmm(dyn_[0]->bias, x, w_x) + yh));         // [B, D]
+  for (size_t i = 1; i < dyn_.size(); ++i) y = torch::silu(dyn_norm_[i](dyn_[i](y)));
   const auto parts = gates_(y).reshape({n, g, 3, o.deter / g});                             // per-block chunks
   const auto reset = torch::sigmoid(parts.select(2, 0).reshape({n, o.deter}));
   const auto cand = torch::tanh(reset * parts.select(2, 1).reshape({n, o.deter}));

@@ -83,6 +83,47 @@ TEST(WmRssm, InputIsSoftBoundedWithoutGradientThroughDenominator) {
   EXPECT_NE(a.grad()[0][0].item<float>(), 0.0f);
 }
 
+// the core written out literally as spec §1.3 describes it, from the module's parameters
+torch::Tensor reference_core(Rssm& rssm, const torch::Tensor& h, const torch::Tensor& z, const torch::Tensor& a) {
+  auto p = rssm->named_parameters();
+  const auto& o = rssm->options();
+  auto dense = [&](const std::string& name, const torch::Tensor& in) {
+    auto y = torch::matmul(in, p[name + "_in.weight"].t()) + p[name + "_in.bias"];
+    return torch::silu(y * torch::rsqrt(y.pow(2).mean(-1, true) + 1e-4) * p[name + "_norm.scale"]);
+  };
+  auto rms = [](const torch::Tensor& y, const torch::Tensor& scale) {
+    return y * torch::rsqrt(y.pow(2).mean(-1, true) + 1e-4) * scale;
+  };
+  auto block = [](const torch::Tensor& in, const torch::Tensor& w, const torch::Tensor& b) {
+    const int64_t g = w.size(0);
+    std::vector<torch::Tensor> outs;
+    for (int64_t i = 0; i < g; ++i) outs.push_back(torch::matmul(in.chunk(g, -1)[i], w[i]));
+    return torch::cat(outs, -1) + b;
+  };
+  const int64_t n = h.size(0), g = o.blocks;
+  const auto abound = a / torch::clamp_min(a.abs(), 1.0);
+  const auto x = torch::cat({dense("h", h), dense("z", z), dense("a", abound)}, -1);
+  // every block's input is its slice of h followed by the whole x
+  const auto in = torch::cat({h.reshape({n, g, -1}), x.unsqueeze(1).expand({n, g, x.size(-1)})}, -1).reshape({n, -1});
+  auto y = torch::silu(rms(block(in, p["dyn0.weight"], p["dyn0.bias"]), p["dyn_norm0.scale"]));
+  const auto gates = block(y, p["gates.weight"], p["gates.bias"]).reshape({n, g, 3, o.deter / g});
+  const auto r = torch::sigmoid(gates.select(2, 0).reshape({n, -1}));
+  const auto c = torch::tanh(r * gates.select(2, 1).reshape({n, -1}));
+  const auto u = torch::sigmoid(gates.select(2, 2).reshape({n, -1}) - 1.0);
+  return u * c + (1.0 - u) * h;
+}
+
+TEST(WmRssm, CoreMatchesLiteralBlockGru) {
+  torch::manual_seed(4);
+  Rssm rssm(tiny());
+  {
+    torch::NoGradGuard g;  // make biases and scales non-trivial
+    for (auto& p : rssm->parameters()) p.add_(0.1 * torch::randn_like(p));
+  }
+  const auto h = torch::randn({3, 16}), z = torch::rand({3, 12}), a = torch::randn({3, 3}) * 2;
+  EXPECT_TRUE(torch::allclose(rssm->core(h, z, a), reference_core(rssm, h, z, a), 1e-5, 1e-5));
+}
+
 TEST(WmRssm, ShiftTransitionInputs) {
   const auto x = torch::arange(6, torch::kFloat32).reshape({1, 3, 2});
   const auto s = shift_transition_inputs(x);
