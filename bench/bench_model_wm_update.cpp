@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <random>
 #include <string>
 #include <vector>
@@ -24,6 +25,14 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// CPU seconds used by the whole process (all threads): on a shared machine this is a steadier
+// figure than wall time for single-threaded runs
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 const char* env_or(const char* name) {
@@ -94,12 +103,14 @@ int main(int argc, char** argv) {
   for (const auto& p : agent.nets()->parameters()) params += p.numel();
   std::printf("parameters: %.3f M\n", static_cast<double>(params) / 1e6);
 
-  std::vector<double> wm, im, ac, bw, op, total, sample;
+  std::vector<double> wm, im, ac, bw, op, total, sample, cpu;
   for (int i = 0; i <= repeats; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     auto batch = agent.replay().sample(o.batch, o.length, agent.device());
     const auto t1 = std::chrono::steady_clock::now();
+    const double c1 = process_cpu_seconds();
     agent.train_step(batch);
+    const double c2 = process_cpu_seconds();
     const auto t2 = std::chrono::steady_clock::now();
     if (i == 0) continue;  // warm-up
     const auto& t = agent.last_timings();
@@ -110,10 +121,12 @@ int main(int argc, char** argv) {
     bw.push_back(t.backward);
     op.push_back(t.optimizer);
     total.push_back(std::chrono::duration<double>(t2 - t0).count());
+    cpu.push_back(c2 - c1);
   }
   std::printf("update medians over %d (s): sample %.4f | wm forward %.4f | imagination %.4f | actor-critic forward "
-              "%.4f | backward %.4f | optimizer %.4f | total %.4f\n",
-              repeats, median(sample), median(wm), median(im), median(ac), median(bw), median(op), median(total));
+              "%.4f | backward %.4f | optimizer %.4f | total %.4f | process CPU %.4f\n",
+              repeats, median(sample), median(wm), median(im), median(ac), median(bw), median(op), median(total),
+              median(cpu));
 
   if (!profile.empty()) {
     auto batch = agent.replay().sample(o.batch, o.length, agent.device());
@@ -122,16 +135,22 @@ int main(int argc, char** argv) {
   }
 
   // act latency at batch 1
-  std::vector<double> lat;
+  std::vector<double> lat, lat_cpu;
   agent.begin_episode();
   const auto o1 = random_obs();
   for (int i = 0; i < act_repeats + 50; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = process_cpu_seconds();
     agent.act(o1, true);
+    const double c1 = process_cpu_seconds();
     const auto t1 = std::chrono::steady_clock::now();
-    if (i >= 50) lat.push_back(std::chrono::duration<double>(t1 - t0).count());
+    if (i >= 50) {
+      lat.push_back(std::chrono::duration<double>(t1 - t0).count());
+      lat_cpu.push_back(c1 - c0);
+    }
   }
-  std::printf("act() batch 1 median over %d: %.3f ms (p90 %.3f ms)\n", act_repeats, 1e3 * median(lat),
+  std::printf("act() batch 1 median over %d: %.3f ms wall, %.3f ms process CPU (wall p90 %.3f ms)\n", act_repeats,
+              1e3 * median(lat), 1e3 * median(lat_cpu),
               1e3 * [&] {
                 auto v = lat;
                 std::sort(v.begin(), v.end());

@@ -185,8 +185,8 @@ ActOutput WorldModelAgent::act(const std::vector<float>& obs, bool explore) {
   const auto first = torch::full({1}, policy_first_ ? 1.0f : 0.0f, x.options());
   if (policy_first_) prev_action_.zero_();
   const auto enc = nets_->encoder->encode(x);
-  auto step = nets_->rssm->obs_step(policy_state_, prev_input_, enc.embed, first, explore);
-  const auto feat = nets_->rssm->feat(step.post);
+  auto post = nets_->rssm->post_step(policy_state_, prev_input_, enc.embed, first, explore);
+  const auto feat = nets_->rssm->feat(post);
   const auto dist = policy(policy_input(feat, prev_action_));
   const auto sample = explore ? dist.sample() : dist.mode();
   auto composed = action_param_->compose(sample, prev_action_);
@@ -202,7 +202,7 @@ ActOutput WorldModelAgent::act(const std::vector<float>& obs, bool explore) {
   }
   prev_input_ = nets_->transition->embed(composed.action, composed.residual);
   prev_action_ = composed.action;
-  policy_state_ = step.post;
+  policy_state_ = post;
   policy_first_ = false;
 
   ActOutput out;

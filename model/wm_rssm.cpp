@@ -110,6 +110,14 @@ RssmObserveResult RssmImpl::obs_step(const RssmState& prev, const torch::Tensor&
   return out;
 }
 
+RssmState RssmImpl::post_step(const RssmState& prev, const torch::Tensor& input, const torch::Tensor& embed,
+                               const torch::Tensor& is_first, bool sample) {
+  const auto keep = (1.0 - is_first.to(torch::kFloat32)).reshape({-1, 1});  // [B, 1]
+  const auto deter = core(prev.deter * keep, prev.stoch.flatten(1) * keep, input * keep);
+  const auto post_lp = post_logits(deter, embed);
+  return {deter, latent_sample(post_lp, sample), post_lp};
+}
+
 RssmObserveResult RssmImpl::observe(const torch::Tensor& embed, const torch::Tensor& input,
                                     const torch::Tensor& is_first, const RssmState& start, bool sample) {
   const int64_t t_len = embed.size(1);

@@ -73,6 +73,10 @@ class RssmImpl : public torch::nn::Module {
   RssmObserveResult obs_step(const RssmState& prev, const torch::Tensor& input, const torch::Tensor& embed,
                              const torch::Tensor& is_first, bool sample = true);
 
+  /// One posterior step without the prior (what acting needs), [B, ...].
+  RssmState post_step(const RssmState& prev, const torch::Tensor& input, const torch::Tensor& embed,
+                      const torch::Tensor& is_first, bool sample = true);
+
   /// One prior step from `state` with transition input [B, A']: the next state, z drawn from the
   /// prior (mode when sample = false).
   RssmState imagine_step(const RssmState& state, const torch::Tensor& input, bool sample = true);

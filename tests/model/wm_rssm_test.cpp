@@ -49,6 +49,10 @@ TEST(WmRssm, IsFirstResetsStateAndInput) {
   auto b = rssm->observe(embed, torch::zeros({1, 1, 3}), torch::zeros({1, 1}), rssm->initial(1, torch::kCPU), false);
   EXPECT_TRUE(torch::allclose(a.post.deter, b.post.deter));
   EXPECT_TRUE(torch::allclose(a.post.logits, b.post.logits));
+  // post_step is obs_step without the prior
+  auto p = rssm->post_step(busy, input.select(1, 0), embed.select(1, 0), torch::ones({1}), false);
+  EXPECT_TRUE(torch::allclose(p.deter, a.post.deter.select(1, 0)));
+  EXPECT_TRUE(torch::allclose(p.logits, a.post.logits.select(1, 0)));
   // without it the carried state matters
   auto c = rssm->observe(embed, input, torch::zeros({1, 1}), busy, false);
   EXPECT_FALSE(torch::allclose(a.post.deter, c.post.deter));
