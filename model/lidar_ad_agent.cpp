@@ -36,7 +36,8 @@ torch::Tensor DerivedResidualActions::context(const torch::Tensor& prev_action) 
   return prev_action.narrow(-1, 0, 0);
 }
 
-wm::ComposedAction DerivedResidualActions::compose(const torch::Tensor& sample, const torch::Tensor& prev_action) const {
+wm::ComposedAction DerivedResidualActions::compose(const torch::Tensor& sample,
+                                                   const torch::Tensor& prev_action) const {
   return {sample, rawm_derived_residual(sample, prev_action, options_.eps)};
 }
 

@@ -14,12 +14,14 @@ InfoNceResult info_nce_cosine(const torch::Tensor& queries, const torch::Tensor&
     throw std::invalid_argument("info_nce_cosine: expected queries and keys of the same shape [M, F], M >= 1");
   }
   if (!(temperature > 0.0)) throw std::invalid_argument("info_nce_cosine: temperature must be > 0");
-  const auto q = torch::nn::functional::normalize(queries, torch::nn::functional::NormalizeFuncOptions().dim(1).eps(1e-8));
-  const auto k = torch::nn::functional::normalize(keys, torch::nn::functional::NormalizeFuncOptions().dim(1).eps(1e-8));
+  namespace F = torch::nn::functional;
+  const auto q = F::normalize(queries, F::NormalizeFuncOptions().dim(1).eps(1e-8));
+  const auto k = F::normalize(keys, F::NormalizeFuncOptions().dim(1).eps(1e-8));
   const auto logits = q.matmul(k.t()) / temperature;
-  const auto labels = torch::arange(queries.size(0), torch::TensorOptions().dtype(torch::kLong).device(queries.device()));
+  const auto labels =
+      torch::arange(queries.size(0), torch::TensorOptions().dtype(torch::kLong).device(queries.device()));
   InfoNceResult out;
-  out.loss = torch::nn::functional::cross_entropy(logits, labels);
+  out.loss = F::cross_entropy(logits, labels);
   {
     torch::NoGradGuard no_grad;
     out.accuracy = (logits.argmax(1) == labels).to(queries.scalar_type()).mean();

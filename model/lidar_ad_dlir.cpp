@@ -37,7 +37,9 @@ DlirEncoderImpl::DlirEncoderImpl(const ObservationSpec& spec, const DlirOptions&
                                  const RiskOptions& risk_options)
     : obs_dim_(spec.dim()), options_(options), risk_(spec, risk_options) {
   options_.validate();
-  if (options_.units < 1) throw std::invalid_argument("DlirEncoder: options.units must be > 0 (use DlirOptions::resolved)");
+  if (options_.units < 1) {
+    throw std::invalid_argument("DlirEncoder: options.units must be > 0 (use DlirOptions::resolved)");
+  }
   ego_ = spec.group("ego");
   nav_ = spec.group("navigation");
   lidar_ = spec.group("lidar");

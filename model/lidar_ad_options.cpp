@@ -31,7 +31,8 @@ class YamlReader {
       if (!known_.count(key)) {
         std::string list;
         for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;
-        throw std::invalid_argument("lidar-ad options: unknown key '" + key + "' in '" + where_ + "'; known keys: " + list);
+        throw std::invalid_argument("lidar-ad options: unknown key '" + key + "' in '" + where_ +
+                                    "'; known keys: " + list);
       }
     }
   }
@@ -107,7 +108,8 @@ LidarAdOptions lidar_ad_options_from_yaml(const YAML::Node& node) {
   for (const auto& kv : node) {
     const auto key = kv.first.as<std::string>();
     if (key != "risk" && key != "dlir" && key != "rawm" && key != "arc") {
-      throw std::invalid_argument("lidar-ad options: unknown section '" + key + "'; known sections: risk, dlir, rawm, arc");
+      throw std::invalid_argument("lidar-ad options: unknown section '" + key +
+                                  "'; known sections: risk, dlir, rawm, arc");
     }
   }
   read_section(node, "risk", &options.risk);
@@ -141,7 +143,9 @@ std::string lidar_ad_options_to_yaml_string(const LidarAdOptions& options) {
 }
 
 std::string to_string(RepresentationKind k) { return k == RepresentationKind::kDlir ? "dlir" : "barlow"; }
-std::string to_string(ActionParametrisation k) { return k == ActionParametrisation::kResidual ? "residual" : "absolute"; }
+std::string to_string(ActionParametrisation k) {
+  return k == ActionParametrisation::kResidual ? "residual" : "absolute";
+}
 std::string to_string(TransitionInputKind k) {
   return k == TransitionInputKind::kActionEmbedding ? "action_embedding" : "action";
 }

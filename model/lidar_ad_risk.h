@@ -58,10 +58,10 @@ struct RiskOptions {
   double lateral_half_range_m = 2.25;  ///< |lat| at which ego[8] reaches 0 or 1 (MAX_LANE_WIDTH 4.5 / 2), m
   double kappa_max_per_m = 1.0 / 15.0; ///< curvature scale kappa_max, 1/m (eq. 10)
   CurvatureSource curvature_source = CurvatureSource::kNavigationRadius;  ///< see file comment
-  int curvature_checkpoint = 0;        ///< which checkpoint's radius entry (0 = end of the current road, 1 = next)
-  double nav_radius_scale_m = 70.5;    ///< R = entry * scale; MetaDrive's 60 + lanes*width = 60 + 3*3.5, m
-  double nav_point_range_m = 50.0;     ///< checkpoint position scale (NAVI_POINT_DIST), m
-  double straight_threshold = 1e-6;    ///< radius entries at or below this mean a straight road, -
+  int curvature_checkpoint = 0;        ///< navigation_radius: whose radius entry (0 = current road, 1 = next)
+  double nav_radius_scale_m = 70.5;    ///< navigation_radius: R = entry * scale (60 + 3 lanes * 3.5), m
+  double nav_point_range_m = 50.0;     ///< checkpoint_heading: position scale (NAVI_POINT_DIST), m
+  double straight_threshold = 1e-6;    ///< navigation_radius: entries at or below this mean straight, -
   double v_ref_kmh = 50.0;             ///< reference speed ("speed limit"); the observation has none, so a
                                        ///< fixed 50 km/h (SUMO's default lane speed), km/h
   double v_max_kmh = 80.0;             ///< speed at which the speed term saturates (task speed cap), km/h

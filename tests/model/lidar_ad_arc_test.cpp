@@ -187,8 +187,8 @@ TEST(LidarAdArc, MaxStartsDrawsASubset) {
 TEST(LidarAdArc, RejectsTooShortSequencesAndBadOptions) {
   ArcOptions options;  // K = 10
   const ToyRssm toy{torch::eye(3)};
-  EXPECT_THROW(arc_cl_loss(torch::randn({2, 10, 3}), torch::randn({2, 10, 3}), torch::Tensor(), toy.interface(), options),
-               std::invalid_argument);
+  const auto seq = torch::randn({2, 10, 3});
+  EXPECT_THROW(arc_cl_loss(seq, seq, torch::Tensor(), toy.interface(), options), std::invalid_argument);
   options.temperature = 0.0;
   EXPECT_THROW(options.validate(), std::invalid_argument);
   EXPECT_THROW(info_nce_cosine(torch::randn({3, 2}), torch::randn({4, 2}), 0.1), std::invalid_argument);
