@@ -1,14 +1,60 @@
 #include "apps/agent_policy.h"
 
 #include <filesystem>
+#include <fstream>
 
+#include <yaml-cpp/yaml.h>
+
+#include "apps/agent_factory.h"
 #include "cosim/error.h"
 
 namespace lidarad::apps {
+namespace {
 
-std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint_dir, const std::string&) {
-  if (!std::filesystem::exists(checkpoint_dir)) throw InputError(checkpoint_dir + ": checkpoint directory not found");
-  throw InputError(checkpoint_dir + ": evaluating trained agents needs the agents of `lidarad train`, which this build does not have yet");
+namespace fs = std::filesystem;
+
+class AgentPolicy final : public Policy {
+ public:
+  explicit AgentPolicy(std::unique_ptr<model::Agent> agent) : agent_(std::move(agent)) {}
+  std::string name() const override { return agent_->name(); }
+  void begin_episode(const cosim::DrivingEnv&) override { agent_->begin_episode(); }
+  Action act(const cosim::DrivingEnv&, const std::vector<float>& obs) override {
+    const Action a = agent_->act(obs, false).action;
+    return a.is_finite() ? a : Action{};
+  }
+
+ private:
+  std::unique_ptr<model::Agent> agent_;
+};
+
+}  // namespace
+
+std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const std::string& expected_name) {
+  // accepted: a run directory (its latest checkpoint) or one checkpoint directory of a run
+  fs::path run, ck;
+  if (fs::exists(fs::path(checkpoint) / "config.yaml")) {
+    run = checkpoint;
+    std::ifstream latest(run / "checkpoints" / "latest");
+    std::string name;
+    if (!(latest >> name)) throw InputError(checkpoint + ": the run has no complete checkpoint yet");
+    ck = run / "checkpoints" / name;
+  } else if (fs::exists(fs::path(checkpoint) / "trainer.json")) {
+    ck = checkpoint;
+    run = ck.parent_path().parent_path();
+  } else {
+    throw InputError(checkpoint + ": not a training run or checkpoint directory (no config.yaml or trainer.json)");
+  }
+  const fs::path cfg = run / "config.yaml";
+  if (!fs::exists(cfg)) throw InputError(cfg.string() + ": missing (the checkpoint's run configuration)");
+  const YAML::Node config = YAML::LoadFile(cfg.string());
+  const auto agent_name = config["train"]["agent"].as<std::string>();
+  if (!expected_name.empty() && expected_name != "idm-mobil" && expected_name != agent_name)
+    throw InputError(checkpoint + " holds a '" + agent_name + "' agent, not '" + expected_name + "'");
+  const auto spec = ObservationSpec::metadrive();
+  auto agent = make_agent(agent_name, spec, config["agent"], config["train"]["seed"].as<uint64_t>(),
+                          config["train"]["device"].as<std::string>("cpu"));
+  agent->load((ck / "agent").string());
+  return std::make_unique<AgentPolicy>(std::move(agent));
 }
 
 }  // namespace lidarad::apps

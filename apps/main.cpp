@@ -45,13 +45,13 @@ int main(int argc, char** argv) {
   uint64_t eval_seed = 0;
   double eval_density = -1.0;
   auto* ev = app.add_subcommand("eval", "evaluate a policy (idm-mobil, random, or a --checkpoint) on a scenario");
-  ev->add_option("--policy", eval.policy, "idm-mobil | random (or the agent name with --checkpoint)")->capture_default_str();
+  ev->add_option("--policy", eval.policy, "idm-mobil | random (with --checkpoint: ignored or the agent name, checked)")->capture_default_str();
   ev->add_option("--scenario", eval.scenario, "scenario YAML file (see docs/scenarios.md)")->required();
   ev->add_option("--episodes", eval.episodes, "number of episodes (default: one per evaluation seed of the scenario)");
   auto* seed_opt = ev->add_option("--seed", eval_seed, "first episode seed (then +1); default: the scenario's evaluation seeds");
   auto* density_opt = ev->add_option("--density", eval_density, "traffic density in [0, 1] (overrides the scenario)");
   ev->add_option("--out", eval.out, "run directory for config.yaml, episodes.csv, summary.json (e.g. runs/NAME)");
-  ev->add_option("--checkpoint", eval.checkpoint, "evaluate the trained agent in this checkpoint directory");
+  ev->add_option("--checkpoint", eval.checkpoint, "evaluate a trained agent: a run directory (latest checkpoint) or runs/NAME/checkpoints/step_N");
   add_env_options(ev, &eval.env, &eval_backend);
 
   lidarad::apps::TrainOptions train;
