@@ -127,7 +127,14 @@ ScenarioSpec load_scenario_spec(const std::string& path) {
   }
   if (const auto traffic = root["traffic"]) {
     check_keys(traffic, "traffic", {"density", "mode", "desired_speed_kmh", "replay", "reactive"}, path);
-    if (traffic["density"]) s.density = get<double>(traffic, "density", path, "a number in [0, 1]");
+    if (traffic["density"]) {
+      // the paper's density presets by name, or any number in [0, 1]
+      const auto text = traffic["density"].IsScalar() ? traffic["density"].as<std::string>() : std::string();
+      if (text == "low") s.density = 0.10;
+      else if (text == "medium") s.density = 0.20;
+      else if (text == "high") s.density = 0.30;
+      else s.density = get<double>(traffic, "density", path, "a number in [0, 1] or low (0.10) / medium (0.20) / high (0.30)");
+    }
     if (traffic["mode"]) {
       const auto mode = get<std::string>(traffic, "mode", path, "respawn or basic");
       if (mode == "respawn") s.traffic_mode = TrafficMode::kRespawn;

@@ -67,6 +67,15 @@ TEST(Scenario, DensityOutOfRange) {
   EXPECT_NE(error_of(file).find("out of range (expected 0 to 1)"), std::string::npos) << error_of(file);
 }
 
+TEST(Scenario, DensityPresetsByName) {
+  for (const auto& [name, value] : std::vector<std::pair<std::string, double>>{{"low", 0.1}, {"medium", 0.2}, {"high", 0.3}}) {
+    const auto file = write_yaml("preset_" + name, "name: x\nmap:\n  net: " + testing::net_path("straight") + "\ntraffic:\n  density: " + name + "\n");
+    EXPECT_NEAR(load_scenario_spec(file).density, value, 1e-12) << name;
+  }
+  const auto bad = write_yaml("preset_bad", "name: x\nmap:\n  net: " + testing::net_path("straight") + "\ntraffic:\n  density: busy\n");
+  EXPECT_NE(error_of(bad).find("low (0.10) / medium (0.20) / high (0.30)"), std::string::npos) << error_of(bad);
+}
+
 TEST(Scenario, WrongTypeNamesTheKey) {
   const auto file = write_yaml("type", "name: x\nmap:\n  net: " + testing::net_path("straight") + "\ntask:\n  horizon: soon\n");
   const auto msg = error_of(file);
