@@ -48,12 +48,11 @@ Rate run_policy(cosim::DrivingEnv& env, apps::Policy& policy, long steps, uint64
 }
 
 double run_sumo_only(cosim::DrivingEnv& env, long steps, uint64_t seed) {
-  // the same net and traffic: reset inserts it; then the ego leaves SUMO and only SUMO steps
+  // the same net and traffic: reset inserts it; then the ego leaves SUMO and only SUMO steps,
+  // with the same respawns that keep the density
   env.reset(seed);
-  auto& traffic = env.traffic();
-  traffic.remove_ego();
   auto t0 = Clock::now();
-  for (long k = 0; k < steps; ++k) traffic.step();
+  for (long k = 0; k < steps; ++k) env.step_traffic_only();
   return steps / std::chrono::duration<double>(Clock::now() - t0).count();
 }
 

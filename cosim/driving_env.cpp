@@ -154,6 +154,12 @@ void DrivingEnv::teleport_ego(const Pose2& pose, double speed) {
   backend_->move_ego(pose, speed, ego_->params().chassis_length);
 }
 
+void DrivingEnv::step_traffic_only() {
+  if (backend_->ego_in_network()) backend_->remove_ego();
+  backend_->step();
+  respawn_traffic(backend_->arrived_last_step());
+}
+
 void DrivingEnv::insert_initial_traffic() {
   const Scenario& sc = *scenario_;
   const auto& map = *sc.map;

@@ -108,6 +108,10 @@ class DrivingEnv {
   /// Time spent per part of step(), summed over all steps so far.
   const StepProfile& profile() const { return profile_; }
 
+  /// Benchmarks: takes the ego out of SUMO (first call) and advances only SUMO and the traffic
+  /// upkeep (respawns) by one step: SUMO's own cost on the same net and traffic.
+  void step_traffic_only();
+
   /// Moves the ego to `pose` with `speed` (m/s) at rest on its wheels, for constructed test
   /// situations; the next step starts from there.
   void teleport_ego(const Pose2& pose, double speed);

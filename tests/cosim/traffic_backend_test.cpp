@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "cosim/error.h"
+#include "cosim/process_util.h"
 #include "cosim/road_map.h"
 #include "support/test_paths.h"
 
@@ -158,6 +159,29 @@ TEST(TrafficBackend, ServerDyingMidEpisodeIsAnErrorNotAHang) {
     EXPECT_NE(std::string(e.what()).find("SUMO server"), std::string::npos) << e.what();
   }
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);
+}
+
+TEST(TrafficBackend, AttachesToARunningServer) {
+  // a server the user started (as with sumo-gui --remote-port N), on another net
+  const int port = find_free_port();
+  const std::string log = make_temp_path("attach.log");
+  const int pid = spawn_process({find_executable("sumo"), "-n", testing::net_path("single_lane"), "--remote-port",
+                                 std::to_string(port), "--no-step-log", "true"},
+                                log);
+  auto backend = make_traffic_backend(BackendKind::kTraci);
+  auto o = straight_options();
+  o.attach_port = port;
+  backend->start(o);  // loads our net into it
+  VehicleTypeSpec car;
+  car.id = "car";
+  backend->add_vehicle_type(car);
+  backend->add_route("r", {"east"});
+  backend->add_vehicle("r", "car", 0, 50.0, 5.0);
+  backend->step();
+  backend->step();
+  EXPECT_EQ(backend->all_vehicles().size(), 1u);
+  backend->close();
+  stop_process(pid);
 }
 
 TEST(TrafficBackend, MissingNetFile) {
