@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 
 class AgentPolicy final : public Policy {
  public:
-  explicit AgentPolicy(std::unique_ptr<model::Agent> agent) : agent_(std::move(agent)) {}
+  AgentPolicy(model::Agent* agent, std::unique_ptr<model::Agent> owned) : agent_(agent), owned_(std::move(owned)) {}
   std::string name() const override { return agent_->name(); }
   void begin_episode(const cosim::DrivingEnv&) override { agent_->begin_episode(); }
   Action act(const cosim::DrivingEnv&, const std::vector<float>& obs) override {
@@ -24,10 +24,13 @@ class AgentPolicy final : public Policy {
   }
 
  private:
-  std::unique_ptr<model::Agent> agent_;
+  model::Agent* agent_;
+  std::unique_ptr<model::Agent> owned_;  // set when the policy owns a loaded agent
 };
 
 }  // namespace
+
+std::unique_ptr<Policy> agent_as_policy(model::Agent* agent) { return std::make_unique<AgentPolicy>(agent, nullptr); }
 
 std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const std::string& expected_name) {
   // accepted: a run directory (its latest checkpoint) or one checkpoint directory of a run
@@ -54,7 +57,8 @@ std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const s
   auto agent = make_agent(agent_name, spec, config["agent"], config["train"]["seed"].as<uint64_t>(),
                           config["train"]["device"].as<std::string>("cpu"));
   agent->load((ck / "agent").string());
-  return std::make_unique<AgentPolicy>(std::move(agent));
+  model::Agent* raw = agent.get();
+  return std::make_unique<AgentPolicy>(raw, std::move(agent));
 }
 
 }  // namespace lidarad::apps

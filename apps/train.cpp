@@ -14,6 +14,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/agent_factory.h"
+#include "apps/agent_policy.h"
 #include "apps/eval.h"
 #include "apps/run_dir.h"
 #include "apps/scenario_loader.h"
@@ -26,21 +27,6 @@ namespace fs = std::filesystem;
 
 std::atomic<int> g_stop_signal{0};
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
-
-// an agent that acts through the Policy interface (deterministic, for evaluation)
-class EvalAgentPolicy final : public Policy {
- public:
-  explicit EvalAgentPolicy(model::Agent* agent) : agent_(agent) {}
-  std::string name() const override { return agent_->name(); }
-  void begin_episode(const cosim::DrivingEnv&) override { agent_->begin_episode(); }
-  Action act(const cosim::DrivingEnv&, const std::vector<float>& obs) override {
-    const Action a = agent_->act(obs, false).action;
-    return a.is_finite() ? a : Action{};
-  }
-
- private:
-  model::Agent* agent_;
-};
 
 std::string format_duration(double s) {
   if (!(s >= 0) || s > 1e7) return "--:--:--";
@@ -222,8 +208,8 @@ TrainResult run_train(const TrainOptions& given) {
   const long long steps_at_start = st.env_steps;
 
   auto run_evaluation = [&]() {
-    EvalAgentPolicy policy(agent.get());
-    const auto r = evaluate(env, policy, eval_seeds);
+    const auto policy = agent_as_policy(agent.get());
+    const auto r = evaluate(env, *policy, eval_seeds);
     std::ofstream csv(episodes_path, std::ios::app);
     for (const auto& e : r.episodes) {
       const std::string row = episodes_csv({e});

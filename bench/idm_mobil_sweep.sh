@@ -2,6 +2,7 @@
 # IDM+MOBIL over the scenario library: 20 evaluation episodes per scenario and density, each an
 # `lidarad eval` run under runs/idm_sweep/<scenario>_d<density>/; prints one table at the end.
 #   bench/idm_mobil_sweep.sh [episodes] [densities...]
+#   SCENARIOS="a b" bench/idm_mobil_sweep.sh ...   only these scenario files (names without .yaml)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
@@ -10,7 +11,9 @@ shift || true
 densities=${*:-0.10 0.20 0.30}
 out=runs/idm_sweep
 mkdir -p "$out"
-for f in scenarios/*.yaml; do
+files=$(ls scenarios/*.yaml)
+if [ -n "${SCENARIOS:-}" ]; then files=$(for n in $SCENARIOS; do echo "scenarios/$n.yaml"; done); fi
+for f in $files; do
   name=$(basename "$f" .yaml)
   for d in $densities; do
     dd=$d

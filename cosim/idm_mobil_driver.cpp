@@ -17,13 +17,7 @@ bool in_segment(const RouteSegment& seg, int lane) {
 
 // radius of a lane's bend from its total heading change; infinity for straight lanes
 double lane_radius(const Lane& l) {
-  double turn = 0.0;
-  for (size_t i = 1; i + 1 < l.shape.size(); ++i) {
-    const Eigen::Vector2d a = l.shape[i] - l.shape[i - 1];
-    const Eigen::Vector2d b = l.shape[i + 1] - l.shape[i];
-    if (a.norm() < 1e-9 || b.norm() < 1e-9) continue;
-    turn += wrap_angle(std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x()));
-  }
+  const double turn = lane_turn_angle(l);
   if (std::abs(turn) < 10.0 * M_PI / 180.0) return std::numeric_limits<double>::infinity();
   return l.length / std::abs(turn);
 }

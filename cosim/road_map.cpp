@@ -214,6 +214,20 @@ LaneCoord project_polyline(const std::vector<Eigen::Vector2d>& shape, const std:
   return best;
 }
 
+double lane_turn_angle(const Lane& l) {
+  double turn = 0.0;
+  for (size_t i = 1; i + 1 < l.shape.size(); ++i) {
+    const Eigen::Vector2d a = l.shape[i] - l.shape[i - 1];
+    const Eigen::Vector2d b = l.shape[i + 1] - l.shape[i];
+    if (a.norm() < 1e-9 || b.norm() < 1e-9) continue;
+    double d = std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x());
+    while (d > M_PI) d -= 2.0 * M_PI;
+    while (d <= -M_PI) d += 2.0 * M_PI;
+    turn += d;
+  }
+  return turn;
+}
+
 LaneCoord RoadMap::project(int lane_index, const Eigen::Vector2d& p) const {
   const Lane& lane = lanes_[static_cast<size_t>(lane_index)];
   return project_polyline(lane.shape, lane.cum_s, p);

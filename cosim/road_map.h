@@ -59,6 +59,9 @@ struct LaneCoord {
 LaneCoord project_polyline(const std::vector<Eigen::Vector2d>& shape, const std::vector<double>& cum_s,
                            const Eigen::Vector2d& p);
 
+/// Signed total heading change along a lane's polyline (rad, counter-clockwise positive).
+double lane_turn_angle(const Lane& lane);
+
 /// A road network loaded from a SUMO .net.xml. Immutable after load().
 class RoadMap {
  public:

@@ -13,15 +13,7 @@ namespace {
 // radius is length / |angle|); below 10 degrees a road counts as straight
 void fill_bend(const RoadMap& map, RouteSegment* seg) {
   const Lane& l = map.lane(seg->lanes.front());
-  const double h0 = std::atan2(l.shape[1].y() - l.shape[0].y(), l.shape[1].x() - l.shape[0].x());
-  double turn = 0.0;
-  for (size_t i = 1; i + 1 < l.shape.size(); ++i) {
-    const Eigen::Vector2d a = l.shape[i] - l.shape[i - 1];
-    const Eigen::Vector2d b = l.shape[i + 1] - l.shape[i];
-    if (a.norm() < 1e-9 || b.norm() < 1e-9) continue;
-    turn += wrap_angle(std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x()));
-  }
-  (void)h0;
+  const double turn = lane_turn_angle(l);
   const double deg = std::abs(turn) * 180.0 / M_PI;
   if (deg < 10.0 || l.length < 1e-6) return;
   seg->bend_angle_deg = deg;
