@@ -184,6 +184,31 @@ TEST(TrafficBackend, AttachesToARunningServer) {
   stop_process(pid);
 }
 
+TEST(TrafficBackend, EgoDroppedBySumoIsInsertedAgain) {
+  auto backend = make_traffic_backend(BackendKind::kLibsumo);
+  auto o = straight_options();
+  o.net_file = testing::net_path("single_lane");
+  backend->start(o);
+  VehicleTypeSpec ego_type;
+  ego_type.id = "ego_type";
+  backend->add_vehicle_type(ego_type);
+  backend->add_route("ego_r", {"ab"});
+  backend->add_ego("ego_r", "ego_type", 0, 10.0, 0.0);
+  backend->step();
+  ASSERT_TRUE(backend->ego_in_network());
+  // place it near the end of its one-edge route at speed and let SUMO move it: it arrives and
+  // SUMO drops it (what happens when a step is not followed by a placement)
+  backend->move_ego(Pose2{390.0, -1.75, 0.0}, 25.0, 4.515);
+  for (int k = 0; k < 20 && backend->ego_in_network(); ++k) backend->step();
+  EXPECT_FALSE(backend->ego_in_network());
+  // the next placement puts it back
+  backend->move_ego(Pose2{100.0, -1.75, 0.0}, 5.0, 4.515);
+  backend->step();
+  backend->move_ego(Pose2{100.5, -1.75, 0.0}, 5.0, 4.515);
+  backend->step();
+  EXPECT_TRUE(backend->ego_in_network());
+}
+
 TEST(TrafficBackend, MissingNetFile) {
   auto backend = make_traffic_backend(BackendKind::kLibsumo);
   auto o = straight_options();
