@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   auto* tr = app.add_subcommand("train", "train an agent on a scenario (evaluates, logs and checkpoints as it goes)");
   tr->add_option("--agent", train.agent, "agent: sac | ppo | dreamerv3 | r2dreamer | lidar-ad | lidar-ad-no-*");
   tr->add_option("--scenario", train.scenario, "scenario YAML file");
-  tr->add_option("--steps", train.steps, "env steps to train for")->capture_default_str();
+  auto* tr_steps = tr->add_option("--steps", train.steps, "env steps to train for (with --resume: the new total)")->capture_default_str();
   tr->add_option("--seed", train.seed, "seed of the agent, the training-seed sampler and torch")->capture_default_str();
   tr->add_option("--out", train.out, "run directory (runs/NAME): config.yaml, metrics.jsonl, episodes.csv, checkpoints/");
   tr->add_option("--resume", train.resume, "continue the run in this directory from its latest checkpoint");
@@ -126,6 +126,7 @@ int main(int argc, char** argv) {
     if (im->parsed()) return lidarad::apps::run_import(imp);
     if (tr->parsed()) {
       if (*tr_density) train.density = train_density;
+      train.steps_given = tr_steps->count() > 0;
       train.env.backend = lidarad::cosim::parse_backend_kind(train_backend);
       if (train.env.gui || train.env.attach_port > 0) train.env.backend = lidarad::cosim::BackendKind::kTraci;
       if (train.resume.empty() && (train.agent.empty() || train.scenario.empty()))

@@ -29,8 +29,6 @@ std::string net_cache_dir() {
   return (std::filesystem::temp_directory_path() / "lidarad-nets").string();
 }
 
-namespace {
-
 networks::BlockGeneratorOptions generator_options(const cosim::MapSpec& m) {
   networks::BlockGeneratorOptions o;
   if (m.lanes == 0) {
@@ -46,8 +44,6 @@ networks::BlockGeneratorOptions generator_options(const cosim::MapSpec& m) {
   o.traffic_lights = m.traffic_lights;
   return o;
 }
-
-}  // namespace
 
 cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec) {
   if (!spec.map.scenarionet.empty()) {

@@ -6,11 +6,15 @@
 #include <string>
 
 #include "cosim/scenario.h"
+#include "networks/block_generator.h"
 
 namespace lidarad::apps {
 
 /// Loads `path`, applies a --density override (validated: 0 to 1) and returns the spec.
 cosim::ScenarioSpec load_spec(const std::string& path, std::optional<double> density);
+
+/// The block generator's options for a procedural map section (lanes / lane width "random").
+networks::BlockGeneratorOptions generator_options(const cosim::MapSpec& map);
 
 /// Where generated nets are cached: $LIDARAD_CACHE_DIR/nets, else $XDG_CACHE_HOME/lidarad/nets,
 /// else ~/.cache/lidarad/nets.

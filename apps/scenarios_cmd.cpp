@@ -65,9 +65,7 @@ int scenarios_show(const std::string& file, const std::vector<uint64_t>& seeds) 
   auto provider = make_provider(spec);
   for (uint64_t seed : seeds) {
     if (spec.map.procedural()) {
-      networks::BlockGeneratorOptions o;
-      if (spec.map.lanes == 0) o.random_lanes = true; else o.lanes = spec.map.lanes;
-      if (spec.map.lane_width <= 0) o.random_lane_width = true; else o.lane_width_m = spec.map.lane_width;
+      const auto o = generator_options(spec.map);
       const auto m = spec.map.blocks.empty() ? networks::generate_map(spec.map.num_blocks, seed, o)
                                              : networks::generate_map(spec.map.blocks, seed, o);
       std::printf("  seed %llu: blocks %s, route %.0f m (centre line)\n", static_cast<unsigned long long>(seed),

@@ -120,7 +120,7 @@ TrainResult run_train(const TrainOptions& given) {
     o.eval_episodes = t["eval_episodes"].as<int>();
     o.checkpoint_every = t["checkpoint_every"].as<long long>();
     o.log_every = t["log_every"].as<long long>();
-    if (given.steps == TrainOptions{}.steps) o.steps = t["steps"].as<long long>();
+    if (!given.steps_given) o.steps = t["steps"].as<long long>();
   }
   // validate everything before anything is written
   const auto names = agent_names();

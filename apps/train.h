@@ -14,6 +14,7 @@ struct TrainOptions {
   std::string agent;                 ///< agent name (apps/agent_factory.h)
   std::string scenario;              ///< scenario YAML
   long long steps = 100000;          ///< total env steps to train for
+  bool steps_given = false;          ///< --resume: true when --steps was given (else the run's own)
   uint64_t seed = 0;                 ///< drives the agent, the training-seed sampler and torch
   std::string out;                   ///< run directory runs/<name>
   std::string resume;                ///< continue the run in this directory ("" = new run)

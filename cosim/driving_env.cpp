@@ -160,13 +160,20 @@ void DrivingEnv::step_traffic_only() {
   respawn_traffic(backend_->arrived_last_step());
 }
 
+const std::string& DrivingEnv::draw_vehicle_type() {
+  const auto& classes = scenario_->vehicle_classes;
+  double u = std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
+  size_t c = 0;
+  while (c + 1 < classes.size() && u > classes[c].probability) u -= classes[c++].probability;
+  return classes[c].type.id;
+}
+
 void DrivingEnv::insert_initial_traffic() {
   const Scenario& sc = *scenario_;
   const auto& map = *sc.map;
   if (sc.spec.density < 0.01) return;  // MetaDrive: below 0.01 means no traffic
   const Eigen::Vector2d spawn_point(ego_->pose().x, ego_->pose().y);
   const Eigen::Vector2d spawn_dir(std::cos(ego_->pose().heading), std::sin(ego_->pose().heading));
-  std::uniform_real_distribution<double> uni(0.0, 1.0);
   for (size_t e = 0; e < map.edges().size(); ++e) {
     const Edge& edge = map.edges()[e];
     if (edge.internal || routes_from_edge_[e].empty()) continue;
@@ -198,10 +205,7 @@ void DrivingEnv::insert_initial_traffic() {
     for (int k = 0; k < count; ++k) {
       const auto& routes = routes_from_edge_[e];
       const int r = routes[std::uniform_int_distribution<size_t>(0, routes.size() - 1)(rng_)];
-      double u = uni(rng_);
-      size_t c = 0;
-      while (c + 1 < sc.vehicle_classes.size() && u > sc.vehicle_classes[c].probability) u -= sc.vehicle_classes[c++].probability;
-      backend_->add_vehicle(traffic_route_id(r), sc.vehicle_classes[c].type.id, slots[static_cast<size_t>(k)].lane_index,
+      backend_->add_vehicle(traffic_route_id(r), draw_vehicle_type(), slots[static_cast<size_t>(k)].lane_index,
                             slots[static_cast<size_t>(k)].front, -1.0);
     }
   }
@@ -215,14 +219,11 @@ void DrivingEnv::respawn_traffic(int count) {
   for (int r : entry_routes_)
     if (sc.traffic_routes[static_cast<size_t>(r)].front() != route_.edges().front()) entries.push_back(r);
   if (entries.empty()) return;
-  std::uniform_real_distribution<double> uni(0.0, 1.0);
   for (int k = 0; k < count; ++k) {
     const int r = entries[std::uniform_int_distribution<size_t>(0, entries.size() - 1)(rng_)];
-    double u = uni(rng_);
-    size_t c = 0;
-    while (c + 1 < sc.vehicle_classes.size() && u > sc.vehicle_classes[c].probability) u -= sc.vehicle_classes[c++].probability;
+    const std::string& type = draw_vehicle_type();
     const int lanes = static_cast<int>(sc.map->edge(sc.traffic_routes[static_cast<size_t>(r)].front()).lanes.size());
-    backend_->add_vehicle(traffic_route_id(r), sc.vehicle_classes[c].type.id,
+    backend_->add_vehicle(traffic_route_id(r), type,
                           std::uniform_int_distribution<int>(0, lanes - 1)(rng_), -1.0, -1.0);
   }
 }

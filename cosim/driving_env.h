@@ -120,6 +120,8 @@ class DrivingEnv {
   void observe(std::vector<float>* obs);
   void insert_initial_traffic();
   void respawn_traffic(int count);
+  // a background vehicle class drawn with the scenario's probabilities
+  const std::string& draw_vehicle_type();
   std::string traffic_route_id(int route_index);
   void evaluate_termination(StepInfo* info);
   // log replay: place frame `frame` of every logged track (kinematic or handed to SUMO)

@@ -86,7 +86,6 @@ class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
   double time_cache_ = 0.0;
   Eigen::Vector2d ego_centre_ = Eigen::Vector2d::Zero();
   std::unordered_map<int, std::pair<double, double>> sizes_;  // handle -> (length, width), m
-  int ego_reinsertions_ = 0;
   bool kinematic_route_added_ = false;
 };
 
@@ -403,7 +402,6 @@ bool LIDARAD_BACKEND_CLASS::move_ego(const Pose2& centre, double speed, double l
         sumo::Vehicle::add(kEgoId, ego_route_, ego_type_, "now", "best", "base", "0");
         sumo::Vehicle::setSpeedMode(kEgoId, 0);
         sumo::Vehicle::setLaneChangeMode(kEgoId, 0);
-        ++ego_reinsertions_;
       } catch (const std::exception& e) {
         fail("could not re-insert the ego", e);
       }

@@ -56,6 +56,7 @@ TEST(Train, RunsCheckpointsAndResumes) {
   TrainOptions r;
   r.resume = o.out;
   r.steps = 450;
+  r.steps_given = true;
   r.progress = false;
   const auto b = run_train(r);
   EXPECT_EQ(b.env_steps, 450);
