@@ -36,23 +36,29 @@ WorldModelConfig world_model_config(const std::string& name, const YAML::Node& c
                                     const std::string& device) {
   try {
     YAML::Node wm_node = YAML::Node(YAML::NodeType::Map);
+    // a default-constructed YAML::Node is a defined null node, so presence is tracked apart
     YAML::Node lidar_node;
+    bool has_lidar_node = false;
     if (config && config.IsMap()) {
       for (const auto& kv : config) {
         const auto key = kv.first.as<std::string>();
-        if (key == "lidar_ad") lidar_node = kv.second;
-        else wm_node[key] = kv.second;
+        if (key == "lidar_ad") {
+          lidar_node = kv.second;
+          has_lidar_node = true;
+        } else {
+          wm_node[key] = kv.second;
+        }
       }
     }
     const bool lidar = model::is_lidar_ad_method(name);
-    if (lidar_node && !lidar) throw std::invalid_argument("'lidar_ad' options are only for the lidar-ad methods");
+    if (has_lidar_node && !lidar) throw std::invalid_argument("'lidar_ad' options are only for the lidar-ad methods");
     WorldModelConfig c;
     c.wm = model::wm::WorldModelOptions::from_yaml(wm_node);
     if (!lidar) c.wm.method = name;
     c.wm.seed = seed;
     c.wm.device = device;
     c.wm.validate();
-    if (lidar_node) c.lidar_ad = model::lidar_ad_options_from_yaml(lidar_node);
+    if (has_lidar_node) c.lidar_ad = model::lidar_ad_options_from_yaml(lidar_node);
     return c;
   } catch (const std::invalid_argument& e) {
     throw InputError("agent '" + name + "' options: " + e.what());
