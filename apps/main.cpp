@@ -8,6 +8,8 @@
 #include <CLI/CLI.hpp>
 #ifdef LIDARAD_WITH_MODEL
 #include <torch/torch.h>
+
+#include "model/wm_nn.h"
 #endif
 
 #include "apps/eval.h"
@@ -111,8 +113,16 @@ int main(int argc, char** argv) {
     torch::set_num_threads(threads);
 #endif
     // OpenBLAS keeps its own thread pool, which LibTorch's setting does not reach; its idle
-    // threads spin (sched_yield) and took half the CPU of a SAC run here. Size it the same way.
-    if (auto* set_blas = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set_blas(threads);
+    // threads spin (sched_yield) and took half the CPU of a SAC run here. Size it the same way,
+    // except when the world models' large products run on oneDNN (on LibTorch's OpenMP pool):
+    // then OpenBLAS only serves small products and one thread of its own is fastest
+    // (docs/world-model.md, "Threads and speed").
+    int blas_threads = threads;
+#ifdef LIDARAD_WITH_MODEL
+    if (lidarad::model::wm::dnnl_linear()) blas_threads = 1;
+#endif
+    if (auto* set_blas = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+      set_blas(blas_threads);
     if (ev->parsed()) {
       if (*seed_opt) eval.seed = eval_seed;
       if (*density_opt) eval.density = eval_density;

@@ -3,8 +3,10 @@
 //
 // Usage: bench_model_wm_update [--method dreamerv3|r2dreamer] [--deter 512] [--hidden 256]
 //        [--units 256] [--classes 16] [--batch 16] [--length 64] [--horizon 15] [--repeats 5]
-//        [--act-repeats 2000] [--threads N] [--profile trace.json]
+//        [--act-repeats 2000] [--threads N] [--blas-threads N] [--profile trace.json] [--linear dnnl|torch]
 // Run with OMP_NUM_THREADS / OPENBLAS_NUM_THREADS set deliberately; the program prints them.
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -47,8 +49,8 @@ int main(int argc, char** argv) {
   using lidarad::model::wm::WorldModelOptions;
   CLI::App app("world-model update benchmark");
   WorldModelOptions o;
-  int repeats = 5, act_repeats = 2000, threads = 0;
-  std::string profile;
+  int repeats = 5, act_repeats = 2000, threads = 0, blas_threads = 0;
+  std::string profile, linear_backend = "dnnl";
   app.add_option("--method", o.method, "dreamerv3 or r2dreamer");
   app.add_option("--deter", o.deter, "GRU size");
   app.add_option("--hidden", o.hidden, "RSSM hidden width");
@@ -61,8 +63,17 @@ int main(int argc, char** argv) {
   app.add_option("--act-repeats", act_repeats, "timed act() calls");
   app.add_option("--threads", threads, "torch::set_num_threads (0: leave LibTorch's default)");
   app.add_option("--profile", profile, "write a chrome trace of one extra update to this file");
+  app.add_option("--blas-threads", blas_threads,
+                 "openblas_set_num_threads (0: leave OpenBLAS as OPENBLAS_NUM_THREADS or its default set it)");
+  app.add_option("--linear", linear_backend, "linear layers through dnnl (oneDNN sgemm) or torch (OpenBLAS)")
+      ->check(CLI::IsMember({"dnnl", "torch"}));
   CLI11_PARSE(app, argc, argv);
   if (threads > 0) torch::set_num_threads(threads);
+  lidarad::model::wm::set_dnnl_linear(linear_backend == "dnnl");
+  if (blas_threads > 0) {
+    if (auto* set_blas = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+      set_blas(blas_threads);
+  }
   o.size = "bench";
   o.replay_capacity = std::max<int64_t>(o.batch * o.length * 2, 4096);
 
@@ -91,9 +102,10 @@ int main(int argc, char** argv) {
   }
 
   std::printf("env: OMP_NUM_THREADS=%s OPENBLAS_NUM_THREADS=%s OPENBLAS_CORETYPE=%s OMP_WAIT_POLICY=%s; "
-              "torch threads %d\n",
+              "torch threads %d; --blas-threads %d; linear layers: %s\n",
               env_or("OMP_NUM_THREADS"), env_or("OPENBLAS_NUM_THREADS"), env_or("OPENBLAS_CORETYPE"),
-              env_or("OMP_WAIT_POLICY"), torch::get_num_threads());
+              env_or("OMP_WAIT_POLICY"), torch::get_num_threads(), blas_threads,
+              lidarad::model::wm::dnnl_linear() ? "oneDNN sgemm" : "LibTorch (OpenBLAS)");
   std::printf("size: method %s deter %lld hidden %lld units %lld stoch %lld x classes %lld, batch %lld x length %lld, "
               "horizon %lld\n",
               o.method.c_str(), static_cast<long long>(o.deter), static_cast<long long>(o.hidden),

@@ -102,6 +102,7 @@ wm::WorldModelHooks lidar_ad_hooks(const std::string& method, const LidarAdOptio
   const LidarAdComponents c = m.components;
   wm::WorldModelHooks hooks;
   hooks.name = m.name;
+  hooks.options_yaml = lidar_ad_options_to_yaml_string(options);
   if (c.representation == RepresentationKind::kDlir) {
     const auto dlir = options.dlir;
     const auto risk = options.risk;

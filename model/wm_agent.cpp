@@ -303,7 +303,9 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   // imagination from every posterior state, no gradient into the world model
   t0 = Clock::now();
   const int64_t h_len = o.horizon;
-  std::vector<torch::Tensor> feats, inputs, samples;
+  // the actor runs once per imagined step with its graph kept (inputs carry no gradient), so the
+  // REINFORCE loss below reuses these outputs instead of a second actor pass over all H*N states
+  std::vector<torch::Tensor> feats, means, stds, samples;
   {
     torch::NoGradGuard no_grad;
     auto state = states.post.flatten_time().detach();
@@ -312,11 +314,16 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
         (shift_transition_inputs(batch.action) * (1.0 - batch.is_first).unsqueeze(-1)).reshape({num, a_dim});
     feats.push_back(rssm->feat(state));
     for (int64_t k = 0; k < h_len; ++k) {
-      auto pin = policy_input(feats.back(), prev_action);
-      const auto x = policy(pin).sample();
+      BoundedNormal step_dist;
+      {
+        torch::AutoGradMode with_grad(true);
+        step_dist = policy(policy_input(feats.back(), prev_action));
+      }
+      const auto x = BoundedNormal{step_dist.mean.detach(), step_dist.std.detach()}.sample();
       const auto composed = action_param_->compose(x, prev_action);
       state = rssm->imagine_step(state, n.transition->embed(composed.action, composed.residual), true);
-      inputs.push_back(pin);
+      means.push_back(step_dist.mean);
+      stds.push_back(step_dist.std);
       samples.push_back(x);
       feats.push_back(rssm->feat(state));
       prev_action = composed.action;
@@ -353,7 +360,7 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   const auto weight = torch::cumprod(con_im, 0).index({Slice(0, h_len)}).detach();  // [H, N]
   if (torch::isfinite(returns).all().item<bool>()) retnorm_.update(returns);
   const auto adv = ((returns - value.index({Slice(0, h_len)})) / retnorm_.scale()).detach();
-  const auto dist = policy(torch::stack(inputs, 0));
+  const BoundedNormal dist{torch::stack(means, 0), torch::stack(stds, 0)};  // [H, N, A]
   const auto logp = dist.log_prob(torch::stack(samples, 0));
   const auto ent = dist.entropy();
   const auto actor_loss = (-weight * (logp * adv + o.entropy * ent)).mean();
@@ -481,11 +488,18 @@ UpdateResult WorldModelAgent::update() {
 
 // ---- checkpoints ----------------------------------------------------------------------------
 
+std::string WorldModelAgent::checkpoint_config() const {
+  std::string cfg = options_.to_yaml() + "\nagent_name: " + name() + "\n";
+  // compared as text on load; never parsed back
+  if (!hooks_.options_yaml.empty()) cfg += "# hook options\n" + hooks_.options_yaml;
+  return cfg;
+}
+
 void WorldModelAgent::save(const std::string& dir) const {
   std::filesystem::create_directories(dir);
   torch::serialize::OutputArchive a;
   {
-    const auto cfg = options_.to_yaml() + "\nagent_name: " + name() + "\n";
+    const auto cfg = checkpoint_config();
     auto t = torch::empty({static_cast<int64_t>(cfg.size())}, torch::kUInt8);
     std::memcpy(t.data_ptr(), cfg.data(), cfg.size());
     a.write("config", t);
@@ -525,10 +539,10 @@ void WorldModelAgent::load(const std::string& dir) {
     torch::Tensor cfg_t;
     a.read("config", cfg_t);
     const std::string cfg(reinterpret_cast<const char*>(cfg_t.data_ptr()), static_cast<size_t>(cfg_t.numel()));
-    const auto expected = options_.to_yaml() + "\nagent_name: " + name() + "\n";
+    const auto expected = checkpoint_config();
     if (cfg != expected) {
       throw std::runtime_error("WorldModelAgent::load: " + dir +
-                               "/agent.pt was written by an agent with different options or name");
+                               "/agent.pt was written by an agent with different options, hook options or name");
     }
     torch::serialize::InputArchive nets_a, slow_a;
     a.read("nets", nets_a);

@@ -39,7 +39,11 @@ struct WorldModelOptions {
   double unimix = 0.01;   ///< latent uniform mixture
 
   // schedule
-  double train_ratio = 512.0;       ///< replayed steps per policy step; updates/step = ratio / (B*T)
+  /// Replayed steps per policy step; updates/step = ratio / (B*T). DreamerV3 and R2-Dreamer use
+  /// 512 on proprioceptive control; 32 (DreamerV3's Atari setting) is this project's CPU default:
+  /// 100k policy steps make 3,125 updates, about an hour on 2 cores at the `cpu` size, where 512
+  /// would make 50,000 (more than 10 h). Spec pitfall 1: lower ratios learn less per env step.
+  double train_ratio = 32.0;
   int64_t batch = 16;               ///< B, sequences per update
   int64_t length = 64;              ///< T, steps per sequence
   int64_t replay_capacity = 500000; ///< steps
@@ -157,6 +161,8 @@ class WorldModelAgent : public Agent {
   std::vector<torch::Tensor> critic_parameters() const;
 
  private:
+  /// The options, name and hook options as text, stored in and checked against agent.pt.
+  std::string checkpoint_config() const;
   torch::Tensor policy_input(const torch::Tensor& feat, const torch::Tensor& prev_action) const;
   BoundedNormal policy(const torch::Tensor& input);
   void update_slow_critic();

@@ -23,7 +23,7 @@ MlpHeadImpl::MlpHeadImpl(int64_t in_dim, int64_t units, int layers, int64_t out_
   }
 }
 
-torch::Tensor MlpHeadImpl::forward(const torch::Tensor& x) { return out_(trunk_(x)); }
+torch::Tensor MlpHeadImpl::forward(const torch::Tensor& x) { return linear(out_, trunk_(x)); }
 
 MlpEncoder::MlpEncoder(int64_t obs_dim, int64_t units, int layers) {
   if (layers < 1) throw std::invalid_argument("MlpEncoder: layers must be >= 1");

@@ -138,6 +138,9 @@ struct WorldModelHooks {
   std::shared_ptr<ActionParametrisation> action_parametrisation;
   std::function<std::shared_ptr<TransitionInputModule>(const HookContext&)> make_transition_input;
   std::vector<std::function<std::shared_ptr<WorldModelLossModule>(const HookContext&)>> make_extra_losses;
+  /// The hooks' own options as YAML text (LIDARAD: its LidarAdOptions). Saved in every checkpoint
+  /// next to the WorldModelOptions, and load() refuses a checkpoint whose text differs.
+  std::string options_yaml;
 };
 
 }  // namespace lidarad::model::wm

@@ -1,5 +1,10 @@
 #include "model/wm_nn.h"
 
+#ifdef LIDARAD_HAVE_DNNL
+#include <oneapi/dnnl/dnnl.h>
+#endif
+
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -24,13 +29,200 @@ void init_linear_(const torch::nn::Linear& layer, double outscale) {
   }
 }
 
+namespace {
+
+// Fused RMSNorm for contiguous float32 CPU tensors, as one autograd node with a hand-written
+// backward. Why our own kernel: LibTorch 1.13 has no rms_norm, and the composite
+// x * rsqrt(mean(x^2) + eps) * scale costs six element-wise passes forward and about ten in the
+// backward over activations of up to [16 384, 256] per layer in imagination; those passes, not the
+// matrix products, were the largest share of a world-model update (bench_model_wm_update --profile).
+// This kernel reads x twice forward and twice backward. Rows are split into fixed chunks of
+// kRowsPerChunk, so the scale gradient is summed in the same order whatever the thread count.
+constexpr int64_t kRowsPerChunk = 128;
+
+struct RmsNormFunction : public torch::autograd::Function<RmsNormFunction> {
+  // x [N, d] contiguous float32 CPU, scale [d]: returns x / sqrt(mean(x^2) + eps) * scale
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
+                               const torch::Tensor& scale, double eps) {
+    const int64_t n = x.size(0), d = x.size(1);
+    auto out = torch::empty_like(x);
+    auto rinv = torch::empty({n}, x.options());
+    const auto scale_c = scale.contiguous();
+    const float* px = x.data_ptr<float>();
+    const float* ps = scale_c.data_ptr<float>();
+    float* po = out.data_ptr<float>();
+    float* pr = rinv.data_ptr<float>();
+    const float inv_d = 1.0f / static_cast<float>(d);
+    const auto feps = static_cast<float>(eps);
+    at::parallel_for(0, n, std::max<int64_t>(1, 16384 / std::max<int64_t>(1, d)), [&](int64_t begin, int64_t end) {
+      for (int64_t i = begin; i < end; ++i) {
+        const float* xi = px + i * d;
+        float acc = 0.0f;
+#pragma omp simd reduction(+ : acc)
+        for (int64_t j = 0; j < d; ++j) acc += xi[j] * xi[j];
+        const float r = 1.0f / std::sqrt(acc * inv_d + feps);
+        pr[i] = r;
+        float* oi = po + i * d;
+#pragma omp simd
+        for (int64_t j = 0; j < d; ++j) oi[j] = xi[j] * r * ps[j];
+      }
+    });
+    ctx->save_for_backward({x, scale_c, rinv});
+    return out;
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const auto& x = saved[0];
+    const auto& scale = saved[1];
+    const auto& rinv = saved[2];
+    const auto g = grads[0].contiguous();
+    const int64_t n = x.size(0), d = x.size(1);
+    const int64_t chunks = (n + kRowsPerChunk - 1) / kRowsPerChunk;
+    auto dx = torch::empty_like(x);
+    auto partial = torch::zeros({chunks, d}, x.options());
+    const float* px = x.data_ptr<float>();
+    const float* ps = scale.data_ptr<float>();
+    const float* pr = rinv.data_ptr<float>();
+    const float* pg = g.data_ptr<float>();
+    float* pdx = dx.data_ptr<float>();
+    float* pp = partial.data_ptr<float>();
+    const float inv_d = 1.0f / static_cast<float>(d);
+    at::parallel_for(0, chunks, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t c = begin; c < end; ++c) {
+        float* pc = pp + c * d;
+        const int64_t row_end = std::min(n, (c + 1) * kRowsPerChunk);
+        for (int64_t i = c * kRowsPerChunk; i < row_end; ++i) {
+          const float* xi = px + i * d;
+          const float* gi = pg + i * d;
+          const float r = pr[i];
+          // with nrm = x * r and gn = g * scale: dx = r * (gn - nrm * mean(gn * nrm))
+          float dot = 0.0f;
+#pragma omp simd reduction(+ : dot)
+          for (int64_t j = 0; j < d; ++j) dot += gi[j] * ps[j] * xi[j];
+          const float k = dot * r * r * inv_d;
+          float* dxi = pdx + i * d;
+#pragma omp simd
+          for (int64_t j = 0; j < d; ++j) {
+            dxi[j] = r * (gi[j] * ps[j] - xi[j] * k);
+            pc[j] += gi[j] * xi[j] * r;
+          }
+        }
+      }
+    });
+    return {dx, partial.sum(0), torch::Tensor()};
+  }
+};
+
+}  // namespace
+
+torch::Tensor rms_norm(const torch::Tensor& x, const torch::Tensor& scale, double eps) {
+  const int64_t d = x.size(-1);
+  if (x.device().is_cpu() && x.scalar_type() == torch::kFloat32 && scale.scalar_type() == torch::kFloat32 &&
+      x.numel() > 0) {
+    const auto flat = x.reshape({-1, d}).contiguous();
+    return RmsNormFunction::apply(flat, scale, eps).reshape(x.sizes());
+  }
+  return rms_norm_reference(x, scale, eps);
+}
+
+torch::Tensor rms_norm_reference(const torch::Tensor& x, const torch::Tensor& scale, double eps) {
+  return x * torch::rsqrt(x.pow(2).mean(-1, true) + eps) * scale;
+}
+
+#ifdef LIDARAD_HAVE_DNNL
+namespace {
+
+// Linear layers through oneDNN's sgemm. Why: LibTorch sends float matrix products to OpenBLAS,
+// whose own thread pool competes with LibTorch's OpenMP pool for the two cores (the element-wise
+// work between the products runs on OpenMP); the usual fix, OPENBLAS_NUM_THREADS=1, leaves every
+// product on one core. oneDNN runs its GEMM on the same OpenMP pool as LibTorch, so both cores
+// serve the products and nothing spins (docs/world-model.md, "Threads and speed").
+void sgemm(char ta, char tb, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda, const float* b,
+           int64_t ldb, float beta, float* c, int64_t ldc) {
+  const auto status = dnnl_sgemm(ta, tb, m, n, k, 1.0f, a, lda, b, ldb, beta, c, ldc);
+  if (status != dnnl_success) throw std::runtime_error("dnnl_sgemm failed with status " + std::to_string(status));
+}
+
+struct DnnlLinearFunction : public torch::autograd::Function<DnnlLinearFunction> {
+  // x [N, in], weight [out, in], bias [out] or undefined, all contiguous float32 CPU: x W^T + b
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
+                               const torch::Tensor& weight, const torch::Tensor& bias) {
+    const int64_t n = x.size(0), in = x.size(1), out = weight.size(0);
+    torch::Tensor y;
+    if (bias.defined()) {
+      y = bias.unsqueeze(0).expand({n, out}).contiguous();
+    } else {
+      y = torch::empty({n, out}, x.options());
+    }
+    sgemm('N', 'T', n, out, in, x.data_ptr<float>(), in, weight.data_ptr<float>(), in, bias.defined() ? 1.0f : 0.0f,
+          y.data_ptr<float>(), out);
+    ctx->save_for_backward({x, weight});
+    ctx->saved_data["has_bias"] = bias.defined();
+    return y;
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const auto& x = saved[0];
+    const auto& weight = saved[1];
+    const auto g = grads[0].contiguous();
+    const int64_t n = x.size(0), in = x.size(1), out = weight.size(0);
+    torch::Tensor dx, dw, db;
+    if (ctx->needs_input_grad(0)) {
+      dx = torch::empty({n, in}, x.options());  // g [N, out] W [out, in]
+      sgemm('N', 'N', n, in, out, g.data_ptr<float>(), out, weight.data_ptr<float>(), in, 0.0f, dx.data_ptr<float>(),
+            in);
+    }
+    if (ctx->needs_input_grad(1)) {
+      dw = torch::empty({out, in}, x.options());  // g^T [out, N] x [N, in]
+      sgemm('T', 'N', out, in, n, g.data_ptr<float>(), out, x.data_ptr<float>(), in, 0.0f, dw.data_ptr<float>(), in);
+    }
+    if (ctx->saved_data["has_bias"].toBool() && ctx->needs_input_grad(2)) db = g.sum(0);
+    return {dx, dw, db};
+  }
+};
+
+bool& dnnl_linear_enabled() {
+  static bool enabled = true;
+  return enabled;
+}
+
+}  // namespace
+
+void set_dnnl_linear(bool enabled) { dnnl_linear_enabled() = enabled; }
+bool dnnl_linear() { return dnnl_linear_enabled(); }
+#else
+void set_dnnl_linear(bool) {}
+bool dnnl_linear() { return false; }
+#endif
+
+torch::Tensor linear(const torch::nn::Linear& layer, const torch::Tensor& x) {
+  const auto& w = layer->weight;
+  const auto& b = layer->bias;
+#ifdef LIDARAD_HAVE_DNNL
+  // below kDnnlMinRows rows (act() at batch 1, the posterior pass at batch B) oneDNN's per-call
+  // set-up costs more than the product
+  constexpr int64_t kDnnlMinRows = 64;
+  if (dnnl_linear() && x.device().is_cpu() && x.scalar_type() == torch::kFloat32 && w.scalar_type() == torch::kFloat32 &&
+      x.dim() >= 1 && x.numel() >= kDnnlMinRows * x.size(-1)) {
+    const int64_t in = x.size(-1);
+    auto lead = x.sizes().vec();
+    lead.back() = w.size(0);
+    const auto flat = x.reshape({-1, in}).contiguous();
+    return DnnlLinearFunction::apply(flat, w.contiguous(), b.defined() ? b.contiguous() : b).reshape(lead);
+  }
+#endif
+  return torch::nn::functional::linear(x, w, b);
+}
+
 RMSNormImpl::RMSNormImpl(int64_t dim, double eps) : eps_(eps) {
   scale = register_parameter("scale", torch::ones({dim}));
 }
 
-torch::Tensor RMSNormImpl::forward(const torch::Tensor& x) {
-  return x * torch::rsqrt(x.pow(2).mean(-1, true) + eps_) * scale;
-}
+torch::Tensor RMSNormImpl::forward(const torch::Tensor& x) { return rms_norm(x, scale, eps_); }
 
 MLPImpl::MLPImpl(int64_t in_dim, int64_t units, int layers) : out_dim_(layers > 0 ? units : in_dim) {
   if (layers < 0) throw std::invalid_argument("MLP: layers must be >= 0, got " + std::to_string(layers));
@@ -45,7 +237,7 @@ MLPImpl::MLPImpl(int64_t in_dim, int64_t units, int layers) : out_dim_(layers > 
 }
 
 torch::Tensor MLPImpl::forward(torch::Tensor x) {
-  for (size_t i = 0; i < linears_.size(); ++i) x = torch::silu(norms_[i](linears_[i](x)));
+  for (size_t i = 0; i < linears_.size(); ++i) x = torch::silu(norms_[i](linear(linears_[i], x)));
   return x;
 }
 

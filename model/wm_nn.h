@@ -22,6 +22,23 @@ void init_linear_(const torch::nn::Linear& layer, double outscale = 1.0);
 
 // ---- layers ---------------------------------------------------------------------------------
 
+/// y = x W^T + b for `layer`, x [..., in] -> [..., out]. Float32 CPU input goes through oneDNN's
+/// sgemm on LibTorch's OpenMP threads when lidarad was built with oneDNN (LIDARAD_HAVE_DNNL) and
+/// set_dnnl_linear(true) (the default); otherwise torch::nn::functional::linear. Same gradients.
+torch::Tensor linear(const torch::nn::Linear& layer, const torch::Tensor& x);
+/// Selects oneDNN (true, the default) or LibTorch (false) for `linear`, process-wide; a no-op
+/// without oneDNN. For benchmarks and tests comparing the two.
+void set_dnnl_linear(bool enabled);
+/// Whether `linear` uses oneDNN now.
+bool dnnl_linear();
+
+/// x [..., d] -> x / sqrt(mean(x^2, last dim) + eps) * scale [d]. Contiguous float32 CPU input
+/// takes a fused kernel with its own backward (first-order gradients only); anything else takes
+/// the composite formula, `rms_norm_reference`.
+torch::Tensor rms_norm(const torch::Tensor& x, const torch::Tensor& scale, double eps);
+/// The same RMSNorm as plain LibTorch operations (autograd of every order, any device or dtype).
+torch::Tensor rms_norm_reference(const torch::Tensor& x, const torch::Tensor& scale, double eps);
+
 /// RMSNorm over the last dimension with a learned scale (initialised to 1), no bias.
 class RMSNormImpl : public torch::nn::Module {
  public:

@@ -60,8 +60,8 @@ torch::Tensor RssmImpl::core(const torch::Tensor& deter, const torch::Tensor& st
   const int64_t n = deter.size(0);
   // soft-bound the input; the denominator carries no gradient
   const auto a = input / torch::clamp_min(input.abs(), 1.0).detach();
-  const auto x = torch::cat({torch::silu(h_norm_(h_in_(deter))), torch::silu(z_norm_(z_in_(stoch_flat))),
-                             torch::silu(a_norm_(a_in_(a)))},
+  const auto x = torch::cat({torch::silu(h_norm_(linear(h_in_, deter))), torch::silu(z_norm_(linear(z_in_, stoch_flat))),
+                             torch::silu(a_norm_(linear(a_in_, a)))},
                             -1);                                                           // [B, 3H]
   // first dynamics layer: block g maps [h_g; x] with weight[g] = [D/G + 3H, D/G]. The x rows of all
   // blocks side by side form one dense [3H, D] matrix, so the G copies of x are never built.
@@ -80,13 +80,13 @@ torch::Tensor RssmImpl::core(const torch::Tensor& deter, const torch::Tensor& st
 }
 
 torch::Tensor RssmImpl::prior_logits(const torch::Tensor& deter) {
-  const auto raw = prior_out_(prior_net_(deter)).reshape({deter.size(0), options_.stoch, options_.classes});
+  const auto raw = linear(prior_out_, prior_net_(deter)).reshape({deter.size(0), options_.stoch, options_.classes});
   return unimix_log_probs(raw, options_.unimix);
 }
 
 torch::Tensor RssmImpl::post_logits(const torch::Tensor& deter, const torch::Tensor& embed) {
   const auto raw =
-      post_out_(post_net_(torch::cat({deter, embed}, -1))).reshape({deter.size(0), options_.stoch, options_.classes});
+      linear(post_out_, post_net_(torch::cat({deter, embed}, -1))).reshape({deter.size(0), options_.stoch, options_.classes});
   return unimix_log_probs(raw, options_.unimix);
 }
 

@@ -10,7 +10,7 @@ PACKAGES=(
   build-essential cmake pkg-config git
   sumo sumo-tools
   libode-dev libeigen3-dev libopencv-dev libtinyxml2-dev
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread libdnnl-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-pandas

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <random>
 #include <set>
 
@@ -180,6 +181,22 @@ TEST(LidarAdAgent, ArcHorizonIsAnOptionAndMustFitTheSequence) {
   EXPECT_THROW(make_lidar_ad_agent("lidar-ad", tiny_spec(), tiny_wm_options(), o), std::invalid_argument);
   // without ARC-CL the horizon does not matter
   EXPECT_NO_THROW(make_lidar_ad_agent("lidar-ad-no-arc", tiny_spec(), tiny_wm_options(), o));
+}
+
+TEST(LidarAdAgent, CheckpointRecordsLidarAdOptions) {
+  const std::string dir = ::testing::TempDir() + "/lidar_ad_ckpt_options";
+  std::filesystem::remove_all(dir);
+  auto agent = make_lidar_ad_agent("lidar-ad", tiny_spec(), tiny_wm_options(), tiny_options());
+  drive(agent.get(), 30, 30, 6);
+  agent->save(dir);
+  // the same options load and act identically; an ARC-CL horizon that changes no tensor shape is refused
+  auto same = make_lidar_ad_agent("lidar-ad", tiny_spec(), tiny_wm_options(), tiny_options());
+  EXPECT_NO_THROW(same->load(dir));
+  auto other_options = tiny_options();
+  other_options.arc.horizon = 2;
+  auto other = make_lidar_ad_agent("lidar-ad", tiny_spec(), tiny_wm_options(), other_options);
+  EXPECT_THROW(other->load(dir), std::runtime_error);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(LidarAdAgent, UnknownMethodThrows) {

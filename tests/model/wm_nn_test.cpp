@@ -3,6 +3,9 @@
 #include "model/wm_nn.h"
 
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -101,6 +104,51 @@ TEST(WmNn, RmsNormNormalisesAndScales) {
     norm->scale.fill_(2.0);
   }
   EXPECT_NEAR(norm(x).abs().max().item<float>(), 2.0f * 3.0f / std::sqrt(9.0f + 1e-4f), 1e-5);
+}
+
+TEST(WmNn, FusedRmsNormMatchesReferenceValuesAndGradients) {
+  torch::manual_seed(3);
+  // shapes: a 3-D activation, rows that do not fill the last chunk, and a width of 1
+  for (const auto& shape : std::vector<std::vector<int64_t>>{{4, 7, 33}, {300, 256}, {5, 1}}) {
+    SCOPED_TRACE(shape.size() == 3 ? "3-D" : std::to_string(shape[0]) + " rows");
+    const int64_t d = shape.back();
+    const auto x0 = 3.0 * torch::randn(shape);
+    const auto s0 = torch::rand({d}) + 0.5;
+    const auto g = torch::randn(shape);
+    auto x1 = x0.clone().requires_grad_(true), s1 = s0.clone().requires_grad_(true);
+    auto x2 = x0.clone().requires_grad_(true), s2 = s0.clone().requires_grad_(true);
+    const auto y1 = rms_norm(x1, s1, 1e-4);
+    const auto y2 = rms_norm_reference(x2, s2, 1e-4);
+    EXPECT_TRUE(torch::allclose(y1, y2, 1e-5, 1e-6));
+    (y1 * g).sum().backward();
+    (y2 * g).sum().backward();
+    EXPECT_TRUE(torch::allclose(x1.grad(), x2.grad(), 1e-4, 1e-5));
+    EXPECT_TRUE(torch::allclose(s1.grad(), s2.grad(), 1e-4, 1e-4));
+  }
+  // a non-contiguous input and a double tensor give the same values as the reference
+  const auto t = torch::randn({16, 8}).t();
+  const auto sc = torch::rand({16});
+  EXPECT_TRUE(torch::allclose(rms_norm(t, sc, 1e-4), rms_norm_reference(t, sc, 1e-4), 1e-5, 1e-6));
+  const auto xd = torch::randn({6, 5}, torch::kFloat64);
+  const auto sd = torch::rand({5}, torch::kFloat64);
+  EXPECT_TRUE(torch::equal(rms_norm(xd, sd, 1e-4), rms_norm_reference(xd, sd, 1e-4)));
+}
+
+TEST(WmNn, FusedRmsNormGradientIsTheSameForAnyThreadCount) {
+  torch::manual_seed(4);
+  const auto x0 = torch::randn({1000, 64});
+  const auto s0 = torch::rand({64});
+  auto grads = [&](int threads) {
+    const int before = torch::get_num_threads();
+    torch::set_num_threads(threads);
+    auto x = x0.clone().requires_grad_(true), s = s0.clone().requires_grad_(true);
+    rms_norm(x, s, 1e-4).pow(2).sum().backward();
+    torch::set_num_threads(before);
+    return std::make_pair(x.grad(), s.grad());
+  };
+  const auto one = grads(1), two = grads(2);
+  EXPECT_TRUE(torch::equal(one.first, two.first));
+  EXPECT_TRUE(torch::equal(one.second, two.second));
 }
 
 TEST(WmNn, BlockLinearIsBlockDiagonal) {
