@@ -146,20 +146,22 @@ void sgemm(char ta, char tb, int64_t m, int64_t n, int64_t k, const float* a, in
 }
 
 struct DnnlLinearFunction : public torch::autograd::Function<DnnlLinearFunction> {
-  // x [N, in], weight [out, in], bias [out] or undefined, all contiguous float32 CPU: x W^T + b
+  // x [N, in], weight [out, in], bias [out] or an empty tensor for none (autograd functions take no
+  // undefined inputs), all contiguous float32 CPU: x W^T + b
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
                                const torch::Tensor& weight, const torch::Tensor& bias) {
     const int64_t n = x.size(0), in = x.size(1), out = weight.size(0);
+    const bool has_bias = bias.numel() > 0;
     torch::Tensor y;
-    if (bias.defined()) {
+    if (has_bias) {
       y = bias.unsqueeze(0).expand({n, out}).contiguous();
     } else {
       y = torch::empty({n, out}, x.options());
     }
-    sgemm('N', 'T', n, out, in, x.data_ptr<float>(), in, weight.data_ptr<float>(), in, bias.defined() ? 1.0f : 0.0f,
+    sgemm('N', 'T', n, out, in, x.data_ptr<float>(), in, weight.data_ptr<float>(), in, has_bias ? 1.0f : 0.0f,
           y.data_ptr<float>(), out);
     ctx->save_for_backward({x, weight});
-    ctx->saved_data["has_bias"] = bias.defined();
+    ctx->saved_data["has_bias"] = has_bias;
     return y;
   }
 
@@ -212,7 +214,8 @@ torch::Tensor linear(const torch::nn::Linear& layer, const torch::Tensor& x) {
     auto lead = x.sizes().vec();
     lead.back() = w.size(0);
     const auto flat = x.reshape({-1, in}).contiguous();
-    return DnnlLinearFunction::apply(flat, w.contiguous(), b.defined() ? b.contiguous() : b).reshape(lead);
+    const auto bias = b.defined() ? b.contiguous() : torch::empty({0}, w.options());
+    return DnnlLinearFunction::apply(flat, w.contiguous(), bias).reshape(lead);
   }
 #endif
   return torch::nn::functional::linear(x, w, b);

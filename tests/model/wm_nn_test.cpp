@@ -151,6 +151,42 @@ TEST(WmNn, FusedRmsNormGradientIsTheSameForAnyThreadCount) {
   EXPECT_TRUE(torch::equal(one.second, two.second));
 }
 
+TEST(WmNn, LinearGivesLibTorchValuesAndGradientsOnEitherPath) {
+  torch::manual_seed(5);
+  const bool before = dnnl_linear();
+  // 3-D input with enough rows for oneDNN, a batch-1 input below its threshold, and no bias
+  for (const auto& shape : std::vector<std::vector<int64_t>>{{6, 20, 48}, {1, 48}}) {
+    for (const bool bias : {true, false}) {
+      SCOPED_TRACE(std::to_string(shape.size()) + "-D, bias " + std::to_string(bias));
+      torch::nn::Linear layer(torch::nn::LinearOptions(48, 24).bias(bias));
+      const auto x0 = torch::randn(shape);
+      const auto g = torch::randn(x0.sizes().vec()).narrow(-1, 0, 24).contiguous();
+      auto run = [&](bool use_dnnl, bool input_grad) {
+        set_dnnl_linear(use_dnnl);
+        layer->zero_grad();
+        auto x = x0.clone().requires_grad_(input_grad);
+        const auto y = linear(layer, x);
+        (y * g).sum().backward();
+        return std::vector<torch::Tensor>{y.detach(), input_grad ? x.grad() : torch::Tensor(), layer->weight.grad().clone(),
+                                          bias ? layer->bias.grad().clone() : torch::Tensor()};
+      };
+      for (const bool input_grad : {true, false}) {
+        const auto a = run(true, input_grad), b = run(false, input_grad);
+        EXPECT_TRUE(torch::allclose(a[0], b[0], 1e-5, 1e-5));
+        EXPECT_EQ(a[1].defined(), input_grad);
+        if (input_grad) {
+          EXPECT_TRUE(torch::allclose(a[1], b[1], 1e-4, 1e-5));
+        }
+        EXPECT_TRUE(torch::allclose(a[2], b[2], 1e-4, 1e-4));
+        if (bias) {
+          EXPECT_TRUE(torch::allclose(a[3], b[3], 1e-4, 1e-4));
+        }
+      }
+    }
+  }
+  set_dnnl_linear(before);
+}
+
 TEST(WmNn, BlockLinearIsBlockDiagonal) {
   torch::manual_seed(0);
   BlockLinear bl(8, 12, 4);
