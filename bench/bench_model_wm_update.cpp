@@ -1,7 +1,7 @@
 // Times one world-model agent update (world-model part, imagination, actor-critic, backward,
 // optimiser) at a given size, and policy act() latency at batch 1.
 //
-// Usage: bench_model_wm_update [--method dreamerv3|r2dreamer] [--deter 512] [--hidden 256]
+// Usage: bench_model_wm_update [--method dreamerv3|r2dreamer|lidar-ad|lidar-ad-no-*] [--deter 512] [--hidden 256]
 //        [--units 256] [--classes 16] [--batch 16] [--length 64] [--horizon 15] [--repeats 5]
 //        [--act-repeats 2000] [--threads N] [--blas-threads N] [--profile trace.json] [--linear dnnl|torch]
 // Run with OMP_NUM_THREADS / OPENBLAS_NUM_THREADS set deliberately; the program prints them.
@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@
 #include <CLI/CLI.hpp>
 #include <torch/csrc/autograd/profiler_legacy.h>
 
+#include "model/lidar_ad_agent.h"
 #include "model/wm_agent.h"
 
 namespace {
@@ -51,7 +53,8 @@ int main(int argc, char** argv) {
   WorldModelOptions o;
   int repeats = 5, act_repeats = 2000, threads = 0, blas_threads = 0;
   std::string profile, linear_backend = "dnnl";
-  app.add_option("--method", o.method, "dreamerv3 or r2dreamer");
+  std::string method = "dreamerv3";
+  app.add_option("--method", method, "dreamerv3, r2dreamer, or a LIDAR-AD method (default LidarAdOptions)");
   app.add_option("--deter", o.deter, "GRU size");
   app.add_option("--hidden", o.hidden, "RSSM hidden width");
   app.add_option("--units", o.units, "MLP width");
@@ -78,7 +81,14 @@ int main(int argc, char** argv) {
   o.replay_capacity = std::max<int64_t>(o.batch * o.length * 2, 4096);
 
   const auto spec = lidarad::ObservationSpec::metadrive(240);
-  WorldModelAgent agent(spec, o);
+  std::unique_ptr<WorldModelAgent> agent_ptr;
+  if (lidarad::model::is_lidar_ad_method(method)) {
+    agent_ptr = lidarad::model::make_lidar_ad_agent(method, spec, o, lidarad::model::LidarAdOptions{});
+  } else {
+    o.method = method;
+    agent_ptr = std::make_unique<WorldModelAgent>(spec, o);
+  }
+  WorldModelAgent& agent = *agent_ptr;
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   auto random_obs = [&] {
@@ -108,7 +118,7 @@ int main(int argc, char** argv) {
               lidarad::model::wm::dnnl_linear() ? "oneDNN sgemm" : "LibTorch (OpenBLAS)");
   std::printf("size: method %s deter %lld hidden %lld units %lld stoch %lld x classes %lld, batch %lld x length %lld, "
               "horizon %lld\n",
-              o.method.c_str(), static_cast<long long>(o.deter), static_cast<long long>(o.hidden),
+              method.c_str(), static_cast<long long>(o.deter), static_cast<long long>(o.hidden),
               static_cast<long long>(o.units), static_cast<long long>(o.stoch), static_cast<long long>(o.classes),
               static_cast<long long>(o.batch), static_cast<long long>(o.length), static_cast<long long>(o.horizon));
   int64_t params = 0;
