@@ -1,5 +1,4 @@
 // lidarad: the command-line program (eval, train, scenarios, import).
-#include <dlfcn.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +14,7 @@
 #include "apps/eval.h"
 #include "apps/scenarios_cmd.h"
 #include "apps/train.h"
+#include "core/blas_threads.h"
 #include "cosim/error.h"
 
 namespace {
@@ -121,8 +121,7 @@ int main(int argc, char** argv) {
 #ifdef LIDARAD_WITH_MODEL
     if (lidarad::model::wm::dnnl_linear()) blas_threads = 1;
 #endif
-    if (auto* set_blas = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
-      set_blas(blas_threads);
+    lidarad::set_openblas_threads(blas_threads);
     if (ev->parsed()) {
       if (*seed_opt) eval.seed = eval_seed;
       if (*density_opt) eval.density = eval_density;

@@ -5,7 +5,6 @@
 //        [--units 256] [--classes 16] [--batch 16] [--length 64] [--horizon 15] [--repeats 5]
 //        [--act-repeats 2000] [--threads N] [--blas-threads N] [--profile trace.json] [--linear dnnl|torch]
 // Run with OMP_NUM_THREADS / OPENBLAS_NUM_THREADS set deliberately; the program prints them.
-#include <dlfcn.h>
 
 #include <algorithm>
 #include <chrono>
@@ -20,6 +19,7 @@
 #include <CLI/CLI.hpp>
 #include <torch/csrc/autograd/profiler_legacy.h>
 
+#include "core/blas_threads.h"
 #include "model/lidar_ad_agent.h"
 #include "model/wm_agent.h"
 
@@ -74,8 +74,7 @@ int main(int argc, char** argv) {
   if (threads > 0) torch::set_num_threads(threads);
   lidarad::model::wm::set_dnnl_linear(linear_backend == "dnnl");
   if (blas_threads > 0) {
-    if (auto* set_blas = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
-      set_blas(blas_threads);
+    lidarad::set_openblas_threads(blas_threads);
   }
   o.size = "bench";
   o.replay_capacity = std::max<int64_t>(o.batch * o.length * 2, 4096);

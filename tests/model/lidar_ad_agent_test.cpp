@@ -10,31 +10,14 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/model/wm_test_support.h"
+
 namespace lidarad::model {
 namespace {
 
 ObservationSpec tiny_spec() { return ObservationSpec::metadrive(8); }  // 9 + 10 + 8 = 27 values
 
-wm::WorldModelOptions tiny_wm_options() {
-  wm::WorldModelOptions o;
-  o.size = "tiny";
-  o.deter = 16;
-  o.hidden = 8;
-  o.units = 16;
-  o.stoch = 4;
-  o.classes = 3;
-  o.blocks = 8;
-  o.encoder_layers = 2;
-  o.actor_layers = 1;
-  o.critic_layers = 1;
-  o.batch = 3;
-  o.length = 8;
-  o.horizon = 3;
-  o.train_ratio = 4;
-  o.replay_capacity = 1000;
-  o.seed = 3;
-  return o;
-}
+wm::WorldModelOptions tiny_wm_options() { return testing::tiny_wm_options("r2dreamer", 3, 3); }
 
 LidarAdOptions tiny_options() {
   LidarAdOptions o;
@@ -43,37 +26,11 @@ LidarAdOptions tiny_options() {
   return o;
 }
 
-// plausible observations in [0, 1]
-std::vector<float> random_obs(std::mt19937& rng, int dim) {
-  std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  std::vector<float> v(static_cast<size_t>(dim));
-  for (auto& x : v) x = u(rng);
-  return v;
-}
+using testing::random_obs;
 
-// drives `steps` steps of a fake environment with episodes of `episode_len` steps, no updates
+// drives `steps` steps of the fake environment with episodes of `episode_len` steps, no updates
 std::vector<ActOutput> drive(wm::WorldModelAgent* agent, int steps, int episode_len, uint32_t seed) {
-  std::mt19937 rng(seed);
-  const int dim = agent->spec().dim();
-  std::vector<ActOutput> acts;
-  auto obs = random_obs(rng, dim);
-  agent->begin_episode();
-  for (int i = 0; i < steps; ++i) {
-    Transition tr;
-    tr.obs = obs;
-    tr.act = agent->act(obs, true);
-    acts.push_back(tr.act);
-    tr.next_obs = random_obs(rng, dim);
-    tr.reward = 0.1 * tr.act.action.acc;
-    tr.terminated = (i + 1) % episode_len == 0;
-    agent->observe(tr);
-    obs = tr.next_obs;
-    if (tr.terminated) {
-      agent->begin_episode();
-      obs = random_obs(rng, dim);
-    }
-  }
-  return acts;
+  return testing::drive_fake_env(agent, steps, episode_len, seed, 0.1, false);
 }
 
 bool has_metric(const std::vector<UpdateDatum>& metrics, const std::string& name) {

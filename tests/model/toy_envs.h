@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "core/action.h"
@@ -73,12 +74,12 @@ inline void train_point_mass(Agent& agent, int env_steps, uint64_t env_seed) {
   agent.begin_episode();
   for (int i = 0; i < env_steps; ++i) {
     const ActOutput out = agent.act(obs, true);
-    const PointMass1D::StepResult s = env.step(out.action);
+    PointMass1D::StepResult s = env.step(out.action);
     Transition tr;
-    tr.obs = obs;
+    tr.obs = std::move(obs);
     tr.act = out;
     tr.reward = s.reward;
-    tr.next_obs = s.obs;
+    tr.next_obs = std::move(s.obs);
     tr.terminated = s.terminated;
     tr.truncated = s.truncated;
     agent.observe(tr);
@@ -87,7 +88,7 @@ inline void train_point_mass(Agent& agent, int env_steps, uint64_t env_seed) {
       obs = env.reset(rng);
       agent.begin_episode();
     } else {
-      obs = s.obs;
+      obs = tr.next_obs;
     }
   }
 }
@@ -101,10 +102,10 @@ inline double evaluate_point_mass(Agent& agent, int episodes, uint64_t env_seed)
     std::vector<float> obs = env.reset(rng);
     agent.begin_episode();
     for (;;) {
-      const PointMass1D::StepResult s = env.step(agent.act(obs, false).action);
+      PointMass1D::StepResult s = env.step(agent.act(obs, false).action);
       total += s.reward;
       if (s.terminated || s.truncated) break;
-      obs = s.obs;
+      obs = std::move(s.obs);
     }
   }
   return total / episodes;

@@ -4,9 +4,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <random>
 
 #include <gtest/gtest.h>
+
+#include "tests/model/toy_envs.h"
+#include "tests/model/wm_test_support.h"
 
 namespace lidarad::model::wm {
 namespace {
@@ -14,56 +18,14 @@ namespace {
 ObservationSpec tiny_spec() { return ObservationSpec::metadrive(5); }  // 9 + 10 + 5 = 24 values
 
 WorldModelOptions tiny_options(const std::string& method = "dreamerv3") {
-  WorldModelOptions o;
-  o.method = method;
-  o.size = "tiny";
-  o.deter = 16;
-  o.hidden = 8;
-  o.units = 16;
-  o.stoch = 4;
-  o.classes = 3;
-  o.blocks = 8;
-  o.encoder_layers = 2;
-  o.decoder_layers = 1;
-  o.actor_layers = 1;
-  o.critic_layers = 1;
-  o.batch = 2;
-  o.length = 8;
-  o.horizon = 3;
-  o.train_ratio = 4;  // one update every 4 policy steps
-  o.replay_capacity = 1000;
-  o.seed = 5;
-  return o;
+  return model::testing::tiny_wm_options(method, 2, 5);
 }
 
-std::vector<float> random_obs(std::mt19937& rng, int dim) {
-  std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  std::vector<float> o(static_cast<size_t>(dim));
-  for (auto& x : o) x = u(rng);
-  return o;
-}
+using model::testing::random_obs;
 
-// runs `steps` env steps of a fake env with episodes of `episode_len` steps
+// runs `steps` env steps of the fake env with episodes of `episode_len` steps
 void drive(WorldModelAgent* agent, int steps, int episode_len, uint32_t seed, bool train = false) {
-  std::mt19937 rng(seed);
-  const int dim = agent->spec().dim();
-  auto obs = random_obs(rng, dim);
-  agent->begin_episode();
-  for (int i = 0; i < steps; ++i) {
-    Transition tr;
-    tr.obs = obs;
-    tr.act = agent->act(obs, true);
-    tr.next_obs = random_obs(rng, dim);
-    tr.reward = tr.act.action.acc;  // something to learn
-    tr.terminated = (i + 1) % episode_len == 0;
-    agent->observe(tr);
-    if (train) agent->update();
-    obs = tr.next_obs;
-    if (tr.terminated) {
-      agent->begin_episode();
-      obs = random_obs(rng, dim);
-    }
-  }
+  model::testing::drive_fake_env(agent, steps, episode_len, seed, 1.0, train);
 }
 
 std::vector<torch::Tensor> snapshot(const std::vector<torch::Tensor>& ps) {
@@ -415,6 +377,44 @@ TEST(WmAgent, NonFiniteLossSkipsUpdate) {
   EXPECT_EQ(agent.num_skipped_nonfinite(), 1);
   EXPECT_EQ(agent.num_updates(), 0);
   EXPECT_TRUE(unchanged(agent.nets()->parameters(), before));
+}
+
+// A short training run on an easy task must beat both reference policies. The task is the 1-D
+// point mass of toy_envs.h (drive x to 0 and hold it; 50 steps, reward -|x| per step), where uniform
+// random actions score about -50 and the zero action about -24; the untrained deterministic policy
+// scores -28 here. Measured with these settings (about 2.5 min on one core): -5.3 after 4,000 steps.
+// The same settings trained as 4 x 1,000 steps gave -7.3, -6.4 and -5.7 for seeds 1, 2 and 3, and
+// -4.7 for R2-Dreamer (a tuned PD controller scores -2.6). The bound -12 leaves room for other CPUs'
+// floating-point rounding, which changes the trajectory but not the outcome.
+TEST(WmAgent, LearnsPointMass) {
+  torch::set_num_threads(1);
+  WorldModelOptions o;
+  o.method = "dreamerv3";
+  o.deter = 64;
+  o.hidden = 32;
+  o.units = 64;
+  o.stoch = 16;
+  o.classes = 4;
+  o.blocks = 4;
+  o.encoder_layers = 2;
+  o.decoder_layers = 2;
+  o.actor_layers = 2;
+  o.critic_layers = 2;
+  o.batch = 8;
+  o.length = 16;
+  o.train_ratio = 64;  // one update every 2 env steps
+  o.replay_capacity = 20000;
+  o.optimizer.lr = 3e-4;
+  o.optimizer.warmup = 50;
+  o.seed = 1;
+  WorldModelAgent agent(model::testing::PointMass1D::spec(), o);
+  const double before = model::testing::evaluate_point_mass(agent, 20, 1000);
+  model::testing::train_point_mass(agent, 4000, 12);
+  const double after = model::testing::evaluate_point_mass(agent, 20, 1000);
+  std::cout << "[dreamerv3 point mass] return before " << before << ", after " << after << " ("
+            << agent.num_updates() << " updates)\n";
+  EXPECT_EQ(agent.num_skipped_nonfinite(), 0);
+  EXPECT_GT(after, -12.0);
 }
 
 }  // namespace
