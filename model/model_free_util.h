@@ -5,8 +5,10 @@
 #include <cstdint>
 #include <functional>
 #include <initializer_list>
+#include <optional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <torch/torch.h>
@@ -123,6 +125,90 @@ void read_yaml_value(const YAML::Node& node, const std::string& key, const std::
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(what + ": cannot read key '" + key + "': " + e.what());
   }
+}
+
+/// Reads the fields that an options struct lists in `static void fields(Self&, Visitor&)` (one
+/// `v("key", self.member)` call per field) from a YAML map: absent keys keep their values, a value
+/// of the wrong type throws as read_yaml_value does. `std::optional<double>` fields accept "auto"
+/// (unset) or a number.
+class YamlFieldReader {
+ public:
+  YamlFieldReader(const YAML::Node& node, std::string what) : node_(node), what_(std::move(what)) {}
+  template <typename T>
+  void operator()(const char* key, T& field) {
+    read_yaml_value(node_, key, what_, &field);
+  }
+  void operator()(const char* key, std::optional<double>& field) {
+    const YAML::Node child = node_[key];
+    if (!child) return;
+    if (child.IsScalar() && child.Scalar() == "auto") {
+      field.reset();
+      return;
+    }
+    double v = 0.0;
+    read_yaml_value(node_, key, what_, &v);
+    field = v;
+  }
+
+ private:
+  YAML::Node node_;
+  std::string what_;
+};
+
+/// Writes the visited fields into a YAML map, in the order the struct lists them
+/// (an unset `std::optional<double>` as "auto").
+class YamlFieldWriter {
+ public:
+  template <typename T>
+  void operator()(const char* key, const T& field) {
+    node_[key] = field;
+  }
+  void operator()(const char* key, const std::optional<double>& field) {
+    if (field)
+      node_[key] = *field;
+    else
+      node_[key] = "auto";
+  }
+  const YAML::Node& node() const { return node_; }
+
+ private:
+  YAML::Node node_;
+};
+
+/// The keys an options struct visits, in order.
+class YamlFieldKeys {
+ public:
+  template <typename T>
+  void operator()(const char* key, const T&) {
+    keys_.emplace_back(key);
+  }
+  const std::vector<std::string>& keys() const { return keys_; }
+
+ private:
+  std::vector<std::string> keys_;
+};
+
+/// Options of type O from a YAML map: unknown keys are rejected (naming `what` and the known
+/// keys), absent keys keep O's defaults, and the result is validated. Null gives the defaults.
+template <class O>
+O options_from_yaml(const YAML::Node& node, const std::string& what) {
+  O o;
+  YamlFieldKeys keys;
+  O::fields(o, keys);
+  reject_unknown_yaml_keys(node, keys.keys(), what);
+  if (!node || node.IsNull()) return o;
+  YamlFieldReader reader(node, what);
+  O::fields(o, reader);
+  o.validate();
+  return o;
+}
+
+/// Every field of `o` as a YAML map, in the order O lists them.
+template <class O>
+YAML::Node options_to_yaml(const O& o) {
+  YamlFieldWriter writer;
+  O::fields(o, writer);
+  return writer.node();
 }
 
 }  // namespace lidarad::model

@@ -15,13 +15,6 @@ namespace {
 
 constexpr double kHalfLog2Pi = 0.91893853320467274178;
 
-const std::vector<std::string> kPpoKeys = {
-    "hidden_sizes",  "activation",         "learning_rate",          "adam_eps",
-    "rollout_length", "num_epochs",        "minibatch_size",         "gamma",
-    "gae_lambda",    "clip_range",         "value_coef",             "entropy_coef",
-    "max_grad_norm", "normalize_advantages", "normalize_observations", "obs_clip",
-    "init_log_std",  "orthogonal_init",    "seed",                   "device"};
-
 torch::Tensor rows_tensor(const std::vector<float>& values, int64_t rows, int64_t cols) {
   return torch::from_blob(const_cast<float*>(values.data()), {rows, cols}, torch::kFloat32).clone();
 }
@@ -55,59 +48,9 @@ void PpoOptions::validate() const {
   if (device.empty()) fail("device must be 'cpu' or 'cuda'");
 }
 
-PpoOptions PpoOptions::from_yaml(const YAML::Node& node) {
-  const std::string what = "PpoOptions";
-  reject_unknown_yaml_keys(node, kPpoKeys, what);
-  PpoOptions o;
-  if (!node || node.IsNull()) return o;
-  read_yaml_value(node, "hidden_sizes", what, &o.hidden_sizes);
-  read_yaml_value(node, "activation", what, &o.activation);
-  read_yaml_value(node, "learning_rate", what, &o.learning_rate);
-  read_yaml_value(node, "adam_eps", what, &o.adam_eps);
-  read_yaml_value(node, "rollout_length", what, &o.rollout_length);
-  read_yaml_value(node, "num_epochs", what, &o.num_epochs);
-  read_yaml_value(node, "minibatch_size", what, &o.minibatch_size);
-  read_yaml_value(node, "gamma", what, &o.gamma);
-  read_yaml_value(node, "gae_lambda", what, &o.gae_lambda);
-  read_yaml_value(node, "clip_range", what, &o.clip_range);
-  read_yaml_value(node, "value_coef", what, &o.value_coef);
-  read_yaml_value(node, "entropy_coef", what, &o.entropy_coef);
-  read_yaml_value(node, "max_grad_norm", what, &o.max_grad_norm);
-  read_yaml_value(node, "normalize_advantages", what, &o.normalize_advantages);
-  read_yaml_value(node, "normalize_observations", what, &o.normalize_observations);
-  read_yaml_value(node, "obs_clip", what, &o.obs_clip);
-  read_yaml_value(node, "init_log_std", what, &o.init_log_std);
-  read_yaml_value(node, "orthogonal_init", what, &o.orthogonal_init);
-  read_yaml_value(node, "seed", what, &o.seed);
-  read_yaml_value(node, "device", what, &o.device);
-  o.validate();
-  return o;
-}
+PpoOptions PpoOptions::from_yaml(const YAML::Node& node) { return options_from_yaml<PpoOptions>(node, "PpoOptions"); }
 
-YAML::Node PpoOptions::to_yaml() const {
-  YAML::Node n;
-  n["hidden_sizes"] = hidden_sizes;
-  n["activation"] = activation;
-  n["learning_rate"] = learning_rate;
-  n["adam_eps"] = adam_eps;
-  n["rollout_length"] = rollout_length;
-  n["num_epochs"] = num_epochs;
-  n["minibatch_size"] = minibatch_size;
-  n["gamma"] = gamma;
-  n["gae_lambda"] = gae_lambda;
-  n["clip_range"] = clip_range;
-  n["value_coef"] = value_coef;
-  n["entropy_coef"] = entropy_coef;
-  n["max_grad_norm"] = max_grad_norm;
-  n["normalize_advantages"] = normalize_advantages;
-  n["normalize_observations"] = normalize_observations;
-  n["obs_clip"] = obs_clip;
-  n["init_log_std"] = init_log_std;
-  n["orthogonal_init"] = orthogonal_init;
-  n["seed"] = seed;
-  n["device"] = device;
-  return n;
-}
+YAML::Node PpoOptions::to_yaml() const { return options_to_yaml(*this); }
 
 GaeResult compute_gae(const std::vector<double>& rewards, const std::vector<double>& values,
                       const std::vector<double>& next_values, const std::vector<bool>& terminated,

@@ -49,6 +49,32 @@ struct PpoOptions {
 
   /// The resolved options as a YAML map.
   YAML::Node to_yaml() const;
+
+  /// Calls v(key, field) for every field, in the YAML order; the one list that from_yaml, to_yaml
+  /// and the unknown-key check use (model_free_util.h, options_from_yaml).
+  template <class Self, class Visitor>
+  static void fields(Self& o, Visitor& v) {
+    v("hidden_sizes", o.hidden_sizes);
+    v("activation", o.activation);
+    v("learning_rate", o.learning_rate);
+    v("adam_eps", o.adam_eps);
+    v("rollout_length", o.rollout_length);
+    v("num_epochs", o.num_epochs);
+    v("minibatch_size", o.minibatch_size);
+    v("gamma", o.gamma);
+    v("gae_lambda", o.gae_lambda);
+    v("clip_range", o.clip_range);
+    v("value_coef", o.value_coef);
+    v("entropy_coef", o.entropy_coef);
+    v("max_grad_norm", o.max_grad_norm);
+    v("normalize_advantages", o.normalize_advantages);
+    v("normalize_observations", o.normalize_observations);
+    v("obs_clip", o.obs_clip);
+    v("init_log_std", o.init_log_std);
+    v("orthogonal_init", o.orthogonal_init);
+    v("seed", o.seed);
+    v("device", o.device);
+  }
 };
 
 /// Generalised advantage estimates for one rollout of T consecutive transitions.

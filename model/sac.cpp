@@ -16,12 +16,6 @@ namespace {
 constexpr double kLog2 = 0.69314718055994530942;
 constexpr double kHalfLog2Pi = 0.91893853320467274178;
 
-const std::vector<std::string> kSacKeys = {
-    "hidden_sizes", "activation",    "actor_lr",         "critic_lr",    "alpha_lr",   "batch_size",
-    "gamma",        "tau",           "replay_capacity",  "warmup_steps", "updates_per_step",
-    "auto_entropy", "init_alpha",    "target_entropy",   "log_std_min",  "log_std_max", "seed",
-    "device"};
-
 torch::Tensor to_batch(const std::vector<float>& values, int64_t rows, int64_t cols, const torch::Device& device) {
   return torch::from_blob(const_cast<float*>(values.data()), {rows, cols}, torch::kFloat32).clone().to(device);
 }
@@ -47,66 +41,9 @@ void SacOptions::validate() const {
   if (device.empty()) fail("device must be 'cpu' or 'cuda'");
 }
 
-SacOptions SacOptions::from_yaml(const YAML::Node& node) {
-  const std::string what = "SacOptions";
-  reject_unknown_yaml_keys(node, kSacKeys, what);
-  SacOptions o;
-  if (!node || node.IsNull()) return o;
-  read_yaml_value(node, "hidden_sizes", what, &o.hidden_sizes);
-  read_yaml_value(node, "activation", what, &o.activation);
-  read_yaml_value(node, "actor_lr", what, &o.actor_lr);
-  read_yaml_value(node, "critic_lr", what, &o.critic_lr);
-  read_yaml_value(node, "alpha_lr", what, &o.alpha_lr);
-  read_yaml_value(node, "batch_size", what, &o.batch_size);
-  read_yaml_value(node, "gamma", what, &o.gamma);
-  read_yaml_value(node, "tau", what, &o.tau);
-  read_yaml_value(node, "replay_capacity", what, &o.replay_capacity);
-  read_yaml_value(node, "warmup_steps", what, &o.warmup_steps);
-  read_yaml_value(node, "updates_per_step", what, &o.updates_per_step);
-  read_yaml_value(node, "auto_entropy", what, &o.auto_entropy);
-  read_yaml_value(node, "init_alpha", what, &o.init_alpha);
-  if (const YAML::Node te = node["target_entropy"]) {
-    if (te.IsScalar() && te.Scalar() == "auto") {
-      o.target_entropy.reset();
-    } else {
-      double v = 0.0;
-      read_yaml_value(node, "target_entropy", what, &v);
-      o.target_entropy = v;
-    }
-  }
-  read_yaml_value(node, "log_std_min", what, &o.log_std_min);
-  read_yaml_value(node, "log_std_max", what, &o.log_std_max);
-  read_yaml_value(node, "seed", what, &o.seed);
-  read_yaml_value(node, "device", what, &o.device);
-  o.validate();
-  return o;
-}
+SacOptions SacOptions::from_yaml(const YAML::Node& node) { return options_from_yaml<SacOptions>(node, "SacOptions"); }
 
-YAML::Node SacOptions::to_yaml() const {
-  YAML::Node n;
-  n["hidden_sizes"] = hidden_sizes;
-  n["activation"] = activation;
-  n["actor_lr"] = actor_lr;
-  n["critic_lr"] = critic_lr;
-  n["alpha_lr"] = alpha_lr;
-  n["batch_size"] = batch_size;
-  n["gamma"] = gamma;
-  n["tau"] = tau;
-  n["replay_capacity"] = replay_capacity;
-  n["warmup_steps"] = warmup_steps;
-  n["updates_per_step"] = updates_per_step;
-  n["auto_entropy"] = auto_entropy;
-  n["init_alpha"] = init_alpha;
-  if (target_entropy)
-    n["target_entropy"] = *target_entropy;
-  else
-    n["target_entropy"] = "auto";
-  n["log_std_min"] = log_std_min;
-  n["log_std_max"] = log_std_max;
-  n["seed"] = seed;
-  n["device"] = device;
-  return n;
-}
+YAML::Node SacOptions::to_yaml() const { return options_to_yaml(*this); }
 
 torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& mean, const torch::Tensor& log_std,
                                          const torch::Tensor& pre_tanh, double scale) {

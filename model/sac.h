@@ -52,6 +52,30 @@ struct SacOptions {
 
   /// The resolved options as a YAML map (target_entropy written as "auto" when unset).
   YAML::Node to_yaml() const;
+
+  /// Calls v(key, field) for every field, in the YAML order; the one list that from_yaml, to_yaml
+  /// and the unknown-key check use (model_free_util.h, options_from_yaml).
+  template <class Self, class Visitor>
+  static void fields(Self& o, Visitor& v) {
+    v("hidden_sizes", o.hidden_sizes);
+    v("activation", o.activation);
+    v("actor_lr", o.actor_lr);
+    v("critic_lr", o.critic_lr);
+    v("alpha_lr", o.alpha_lr);
+    v("batch_size", o.batch_size);
+    v("gamma", o.gamma);
+    v("tau", o.tau);
+    v("replay_capacity", o.replay_capacity);
+    v("warmup_steps", o.warmup_steps);
+    v("updates_per_step", o.updates_per_step);
+    v("auto_entropy", o.auto_entropy);
+    v("init_alpha", o.init_alpha);
+    v("target_entropy", o.target_entropy);
+    v("log_std_min", o.log_std_min);
+    v("log_std_max", o.log_std_max);
+    v("seed", o.seed);
+    v("device", o.device);
+  }
 };
 
 /// Policy output for a batch: the pre-tanh Gaussian parameters, [B, A] each.

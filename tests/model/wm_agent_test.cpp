@@ -388,25 +388,26 @@ TEST(WmAgent, NonFiniteLossSkipsUpdate) {
 // floating-point rounding, which changes the trajectory but not the outcome.
 TEST(WmAgent, LearnsPointMass) {
   torch::set_num_threads(1);
-  WorldModelOptions o;
-  o.method = "dreamerv3";
-  o.deter = 64;
-  o.hidden = 32;
-  o.units = 64;
-  o.stoch = 16;
-  o.classes = 4;
-  o.blocks = 4;
-  o.encoder_layers = 2;
-  o.decoder_layers = 2;
-  o.actor_layers = 2;
-  o.critic_layers = 2;
-  o.batch = 8;
-  o.length = 16;
-  o.train_ratio = 64;  // one update every 2 env steps
-  o.replay_capacity = 20000;
-  o.optimizer.lr = 3e-4;
-  o.optimizer.warmup = 50;
-  o.seed = 1;
+  // one update every 2 env steps (train ratio 64 over 8 x 16 replayed steps)
+  const WorldModelOptions o = WorldModelOptions::from_yaml_string(R"(
+method: dreamerv3
+deter: 64
+hidden: 32
+units: 64
+stoch: 16
+classes: 4
+blocks: 4
+encoder_layers: 2
+decoder_layers: 2
+actor_layers: 2
+critic_layers: 2
+batch: 8
+length: 16
+train_ratio: 64
+replay_capacity: 20000
+seed: 1
+optimizer: {lr: 3.0e-4, warmup: 50}
+)");
   WorldModelAgent agent(model::testing::PointMass1D::spec(), o);
   const double before = model::testing::evaluate_point_mass(agent, 20, 1000);
   model::testing::train_point_mass(agent, 4000, 12);
