@@ -130,9 +130,13 @@ WorldModelAgent::WorldModelAgent(const ObservationSpec& spec, const WorldModelOp
 
   // one optimiser over every trainable module, as in current DreamerV3
   auto params = world_model_parameters();
-  append(&params, actor_parameters());
-  append(&params, critic_parameters());
-  optimizer_ = std::make_unique<WorldModelOptimizer>(params, o.optimizer);
+  std::vector<double> lr_scales(params.size(), 1.0);
+  const auto actor = actor_parameters(), critic = critic_parameters();
+  append(&params, actor);
+  lr_scales.resize(params.size(), o.optimizer.actor_lr_scale);
+  append(&params, critic);
+  lr_scales.resize(params.size(), o.optimizer.critic_lr_scale);
+  optimizer_ = std::make_unique<WorldModelOptimizer>(params, o.optimizer, lr_scales);
   begin_episode();
 }
 

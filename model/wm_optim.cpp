@@ -8,14 +8,26 @@
 
 namespace lidarad::model::wm {
 
-WorldModelOptimizer::WorldModelOptimizer(std::vector<torch::Tensor> params, const OptimizerOptions& options)
-    : options_(options), params_(std::move(params)) {
+WorldModelOptimizer::WorldModelOptimizer(std::vector<torch::Tensor> params, const OptimizerOptions& options,
+                                         std::vector<double> lr_scales)
+    : options_(options), params_(std::move(params)), lr_scales_(std::move(lr_scales)) {
   if (options.kind != "laprop" && options.kind != "adam") {
     throw std::invalid_argument("WorldModelOptimizer: kind must be 'laprop' or 'adam', got '" + options.kind + "'");
   }
   if (!(options.lr > 0) || options.beta1 < 0 || options.beta1 >= 1 || options.beta2 < 0 || options.beta2 >= 1 ||
       options.eps < 0 || options.agc < 0 || options.warmup < 0) {
     throw std::invalid_argument("WorldModelOptimizer: need lr > 0, betas in [0, 1), eps, agc, warmup >= 0");
+  }
+  if (!(options.actor_lr_scale > 0) || !(options.critic_lr_scale > 0)) {
+    throw std::invalid_argument("WorldModelOptimizer: actor_lr_scale and critic_lr_scale must be > 0");
+  }
+  if (lr_scales_.empty()) lr_scales_.assign(params_.size(), 1.0);
+  if (lr_scales_.size() != params_.size()) {
+    throw std::invalid_argument("WorldModelOptimizer: " + std::to_string(lr_scales_.size()) + " lr scales for " +
+                                std::to_string(params_.size()) + " parameter tensors");
+  }
+  for (double s : lr_scales_) {
+    if (!(s > 0)) throw std::invalid_argument("WorldModelOptimizer: every lr scale must be > 0");
   }
   for (const auto& p : params_) {
     m_.push_back(torch::zeros_like(p).detach());
@@ -62,10 +74,10 @@ void WorldModelOptimizer::step() {
     if (options_.kind == "laprop") {
       const auto u = g / ((v / c2).sqrt() + options_.eps);
       m.mul_(b1).add_(u, 1.0 - b1);
-      p.add_(m / c1, -lr);
+      p.add_(m / c1, -lr * lr_scales_[i]);
     } else {
       m.mul_(b1).add_(g, 1.0 - b1);
-      p.add_((m / c1) / ((v / c2).sqrt() + options_.eps), -lr);
+      p.add_((m / c1) / ((v / c2).sqrt() + options_.eps), -lr * lr_scales_[i]);
     }
   }
 }

@@ -20,13 +20,22 @@ struct OptimizerOptions {
   double agc = 0.3;             ///< AGC ratio; g <- g / max(1, |g| / (agc * max(agc_pmin, |p|))); 0 disables
   double agc_pmin = 1e-3;       ///< lower bound on the parameter norm in AGC
   int64_t warmup = 1000;        ///< updates over which lr ramps linearly: lr_t = lr * min(1, t / warmup)
+  /// The actor's and the critic's learning rates are lr times these. Current DreamerV3 uses one
+  /// rate for everything (1, 1); the 2023 DreamerV3 paper used 3e-5 for both against 1e-4 for the
+  /// world model (0.3, 0.3). A slower actor keeps its mean from drifting to the action bounds while
+  /// the world model is still young (docs/world-model.md, "Learning tests").
+  double actor_lr_scale = 1.0;
+  double critic_lr_scale = 1.0;
 };
 
 /// AGC + LaProp / Adam over a fixed list of parameter tensors. Parameters without a gradient are
 /// skipped (their moments stay untouched).
 class WorldModelOptimizer {
  public:
-  WorldModelOptimizer(std::vector<torch::Tensor> params, const OptimizerOptions& options);
+  /// `lr_scales` (one per tensor of `params`, each > 0; empty = all 1) multiply the learning rate
+  /// of each tensor. Throws std::invalid_argument for bad options or scales.
+  WorldModelOptimizer(std::vector<torch::Tensor> params, const OptimizerOptions& options,
+                      std::vector<double> lr_scales = {});
 
   const OptimizerOptions& options() const { return options_; }
   /// Updates performed so far (t of the last step).
@@ -46,6 +55,7 @@ class WorldModelOptimizer {
  private:
   OptimizerOptions options_;
   std::vector<torch::Tensor> params_;
+  std::vector<double> lr_scales_;     ///< per tensor of params_
   std::vector<torch::Tensor> m_, v_;  ///< first and second moments, same shapes as params_
   int64_t step_ = 0;
 };

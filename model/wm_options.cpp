@@ -136,6 +136,7 @@ const std::vector<std::pair<std::string, Field>>& optimizer_fields() {
       {"eps", opt_field(&P::eps)},     {"beta1", opt_field(&P::beta1)},
       {"beta2", opt_field(&P::beta2)}, {"agc", opt_field(&P::agc)},
       {"agc_pmin", opt_field(&P::agc_pmin)}, {"warmup", opt_field(&P::warmup)},
+      {"actor_lr_scale", opt_field(&P::actor_lr_scale)}, {"critic_lr_scale", opt_field(&P::critic_lr_scale)},
   };
   return f;
 }

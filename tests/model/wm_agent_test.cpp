@@ -123,6 +123,31 @@ TEST(WmAgent, GradientRouting) {
   EXPECT_FALSE(unchanged(actor, actor_before));
 }
 
+// the largest |change| of one update over a group of tensors
+double max_step(const std::vector<torch::Tensor>& ps, const std::vector<torch::Tensor>& before) {
+  double m = 0.0;
+  for (size_t i = 0; i < ps.size(); ++i) m = std::max(m, (ps[i].detach() - before[i]).abs().max().item<double>());
+  return m;
+}
+
+TEST(WmAgent, ActorAndCriticLrScalesApplyToTheirParameters) {
+  // LaProp's first step moves every tensor element with a gradient by exactly lr * scale * sign(g)
+  auto o = tiny_options();
+  o.optimizer.lr = 1e-3;
+  o.optimizer.warmup = 0;
+  o.optimizer.actor_lr_scale = 0.25;
+  o.optimizer.critic_lr_scale = 0.5;
+  WorldModelAgent agent(tiny_spec(), o);
+  drive(&agent, 40, 11, 4);
+  const auto batch = agent.replay().sample(2, 8, torch::kCPU);
+  const auto wm = agent.world_model_parameters(), actor = agent.actor_parameters(), critic = agent.critic_parameters();
+  const auto wm_before = snapshot(wm), actor_before = snapshot(actor), critic_before = snapshot(critic);
+  ASSERT_TRUE(agent.train_step(batch));
+  EXPECT_NEAR(max_step(wm, wm_before), 1e-3, 1e-6);
+  EXPECT_NEAR(max_step(actor, actor_before), 0.25e-3, 1e-6);
+  EXPECT_NEAR(max_step(critic, critic_before), 0.5e-3, 1e-6);
+}
+
 TEST(WmAgent, WorldModelLossDecreasesOnFixedBatch) {
   for (const std::string method : {"dreamerv3", "r2dreamer"}) {
     auto o = tiny_options(method);

@@ -47,6 +47,26 @@ TEST(WmOptim, FirstLaPropStepIsSignTimesWarmupLr) {
   EXPECT_NEAR(p[1].item<double>(), 3.0 + 4e-8, 1e-9);
 }
 
+TEST(WmOptim, LrScalesMultiplyEachTensorsStep) {
+  // the first LaProp step is -lr * sign(g) (warm-up 1: full lr), so a scale shows up directly
+  auto a = torch::tensor({1.0}, torch::dtype(torch::kFloat64).requires_grad(true));
+  auto b = torch::tensor({1.0}, torch::dtype(torch::kFloat64).requires_grad(true));
+  OptimizerOptions o;
+  o.lr = 0.01;
+  o.agc = 0.0;
+  o.warmup = 1;
+  WorldModelOptimizer opt({a, b}, o, {1.0, 0.1});
+  a.mutable_grad() = torch::tensor({2.0}, torch::kFloat64);
+  b.mutable_grad() = torch::tensor({2.0}, torch::kFloat64);
+  opt.step();
+  EXPECT_NEAR(a.item<double>(), 1.0 - 0.01, 1e-12);
+  EXPECT_NEAR(b.item<double>(), 1.0 - 0.001, 1e-12);
+  EXPECT_THROW(WorldModelOptimizer({a, b}, o, {1.0}), std::invalid_argument);       // one scale per tensor
+  EXPECT_THROW(WorldModelOptimizer({a, b}, o, {1.0, 0.0}), std::invalid_argument);  // scales > 0
+  o.actor_lr_scale = -1.0;
+  EXPECT_THROW(WorldModelOptimizer({a}, o), std::invalid_argument);
+}
+
 TEST(WmOptim, AgcClipsRelativeToParameterNorm) {
   // |p| = 5, |g| = 10, agc 0.3: g is scaled by 1.5 / 10. With Adam-like normalisation a single
   // step is insensitive to scale, so check the moments via two tensors instead: compare with a

@@ -26,13 +26,15 @@ TEST(WmOptions, PresetsSetSizes) {
 TEST(WmOptions, YamlRoundTrip) {
   auto o = WorldModelOptions::from_yaml_string(
       "method: r2dreamer\nsize: deter512\nunits: 64\ntrain_ratio: 64\nseed: 12\n"
-      "optimizer: {kind: adam, lr: 0.001, warmup: 10}\n");
+      "optimizer: {kind: adam, lr: 0.001, warmup: 10, actor_lr_scale: 0.3}\n");
   EXPECT_EQ(o.method, "r2dreamer");
   EXPECT_EQ(o.deter, 512);   // from the preset
   EXPECT_EQ(o.units, 64);    // explicit key overrides the preset
   EXPECT_EQ(o.seed, 12u);
   EXPECT_EQ(o.optimizer.kind, "adam");
   EXPECT_DOUBLE_EQ(o.optimizer.lr, 1e-3);
+  EXPECT_DOUBLE_EQ(o.optimizer.actor_lr_scale, 0.3);
+  EXPECT_DOUBLE_EQ(o.optimizer.critic_lr_scale, 1.0);  // default
   const auto back = WorldModelOptions::from_yaml_string(o.to_yaml());
   EXPECT_EQ(back.to_yaml(), o.to_yaml());
   EXPECT_EQ(back.units, 64);
