@@ -1,13 +1,23 @@
 // Tests apps/train.cpp: a short SAC run writes its run directory and checkpoints, --resume
-// continues from the latest checkpoint, bad input writes nothing.
+// continues from the latest checkpoint, bad input writes nothing, and a short DreamerV3 run learns
+// to drive on a straight road (its evaluation beats a random policy and the untrained agent).
 #include "apps/train.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 
+#include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
+#include "apps/agent_factory.h"
+#include "apps/agent_policy.h"
+#include "apps/eval.h"
+#include "apps/scenario_loader.h"
+#include "core/blas_threads.h"
 #include "cosim/error.h"
 #include "support/test_paths.h"
 
@@ -76,6 +86,90 @@ TEST(Train, UnknownAgentAndBadOptionsWriteNothing) {
   std::ofstream(o.agent_config) << "learning_rate_typo: 1\n";
   EXPECT_THROW(run_train(o), InputError);
   EXPECT_FALSE(std::filesystem::exists(dir + "/a"));
+}
+
+// The issue's "short training run on an easy scenario whose evaluation return beats a random
+// policy". The scenario is scenarios/straight.yaml (the first block and a 40-80 m MetaDrive S block,
+// about 110 m of route) without traffic and with a 300-step (30 s) horizon. The agent is DreamerV3
+// at the `cpu` size with a short-run schedule: 16 x 32 batches, train ratio 64 (about 680 updates in
+// 6,000 steps), world-model lr 3e-4 and a ten times slower actor (docs/world-model.md, "The driving
+// test", has the measurements behind these choices). Short runs are not monotone: a policy that
+// drives well can steer off the road an evaluation later, so the test takes the best of the twelve
+// evaluations (every 500 steps, deterministic policy, ten fixed seeds). It must beat twice the
+// random policy's return and the untrained agent's by the random policy's return, on the same seeds.
+TEST(Train, DreamerV3LearnsToDriveOnStraightRoad) {
+  at::set_num_threads(1);  // as `lidarad train` (--threads 1)
+  set_openblas_threads(1);
+  const std::string dir = testing::temp_dir("learn-straight");
+  YAML::Node scenario = YAML::LoadFile(testing::scenario_path("straight"));
+  scenario["name"] = "straight-short";
+  scenario["traffic"]["density"] = 0.0;
+  scenario["task"]["horizon"] = 300;
+  const std::string scenario_file = dir + "/straight-short.yaml";
+  {
+    std::ofstream f(scenario_file);
+    f << scenario << "\n";
+  }
+  const std::string cfg = dir + "/dreamerv3.yaml";
+  std::ofstream(cfg) << "batch: 16\nlength: 32\ntrain_ratio: 64\n"
+                        "optimizer: {lr: 3.0e-4, warmup: 50, actor_lr_scale: 0.1}\n";
+  constexpr int kEpisodes = 10;
+  constexpr uint64_t kSeed = 1;
+
+  // a uniform-random policy on the evaluation seeds
+  EvalOptions random;
+  random.policy = "random";
+  random.scenario = scenario_file;
+  random.episodes = kEpisodes;
+  random.progress = false;
+  const double random_return = run_eval(random).summary.reward.mean;
+
+  // the same agent before any update (deterministic policy, same seeds)
+  const auto spec = load_spec(scenario_file, std::nullopt);
+  double untrained_return = 0.0;
+  {
+    auto agent = make_agent("dreamerv3", ObservationSpec::metadrive(), YAML::LoadFile(cfg), kSeed, "cpu");
+    auto policy = agent_as_policy(agent.get());
+    cosim::DrivingEnv env(make_provider(spec), cosim::EnvOptions{});
+    untrained_return = evaluate(env, *policy, evaluation_seeds(spec, kEpisodes, std::nullopt)).summary.reward.mean;
+  }
+
+  TrainOptions o;
+  o.agent = "dreamerv3";
+  o.scenario = scenario_file;
+  o.steps = 6000;
+  o.seed = kSeed;
+  o.out = dir + "/run";
+  o.agent_config = cfg;
+  o.eval_every = 500;
+  o.eval_episodes = kEpisodes;
+  o.checkpoint_every = 6000;
+  o.progress = false;
+  const auto trained = run_train(o);
+  EXPECT_EQ(trained.skipped_updates, 0);
+
+  std::vector<double> returns;
+  std::ifstream m(o.out + "/metrics.jsonl");
+  for (std::string line; std::getline(m, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] == "eval") returns.push_back(j["eval/return"].get<double>());
+  }
+  ASSERT_GE(returns.size(), 10u);  // at the first episode end after every 500 steps, and at the end
+  const double best = *std::max_element(returns.begin(), returns.end());
+  std::cout << "straight road, " << kEpisodes << " evaluation episodes: random " << random_return << ", untrained "
+            << untrained_return << ", after " << trained.updates << " updates:";
+  for (double r : returns) std::cout << " " << r;
+  std::cout << "\n";
+  EXPECT_GT(best, 2.0 * random_return);
+  EXPECT_GT(best, untrained_return + random_return);
+
+  // `lidarad eval --checkpoint` on the saved agent reproduces the training's last evaluation
+  EvalOptions again;
+  again.scenario = scenario_file;
+  again.episodes = kEpisodes;
+  again.checkpoint = o.out;
+  again.progress = false;
+  EXPECT_NEAR(run_eval(again).summary.reward.mean, returns.back(), 1e-6);
 }
 
 }  // namespace
