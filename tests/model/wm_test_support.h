@@ -1,5 +1,5 @@
-// Helpers shared by the world-model agent tests (wm_agent_test.cpp, lidar_ad_agent_test.cpp,
-// wm_learning_test.cpp): tiny network sizes and a fake environment with random observations.
+// Helpers shared by the world-model agent tests (wm_agent_test.cpp, lidar_ad_agent_test.cpp): tiny
+// network sizes and a fake environment with random observations.
 #pragma once
 
 #include <cstdint>
