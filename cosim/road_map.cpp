@@ -159,9 +159,12 @@ std::shared_ptr<const RoadMap> RoadMap::load(const std::string& net_file) {
       cur = next;
     }
     if (cur < 0 || map->lanes_[cur].internal) continue;
-    auto& lanes = map->connection_lanes_[pair_key(fe, map->lanes_[cur].edge)];
+    const long long key = pair_key(fe, map->lanes_[cur].edge);
+    auto& lanes = map->connection_lanes_[key];
     for (int l : chain)
       if (std::find(lanes.begin(), lanes.end(), l) == lanes.end()) lanes.push_back(l);
+    auto& chains = map->connection_chains_[key];
+    if (std::find(chains.begin(), chains.end(), chain) == chains.end()) chains.push_back(chain);
   }
   // opposite directions
   map->opposite_.assign(map->edges_.size(), {});
@@ -214,19 +217,26 @@ LaneCoord project_polyline(const std::vector<Eigen::Vector2d>& shape, const std:
   return best;
 }
 
-double lane_turn_angle(const Lane& l) {
+double polyline_turn_angle(const std::vector<Eigen::Vector2d>& shape) {
   double turn = 0.0;
-  for (size_t i = 1; i + 1 < l.shape.size(); ++i) {
-    const Eigen::Vector2d a = l.shape[i] - l.shape[i - 1];
-    const Eigen::Vector2d b = l.shape[i + 1] - l.shape[i];
-    if (a.norm() < 1e-9 || b.norm() < 1e-9) continue;
-    double d = std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x());
-    while (d > M_PI) d -= 2.0 * M_PI;
-    while (d <= -M_PI) d += 2.0 * M_PI;
-    turn += d;
+  Eigen::Vector2d prev = Eigen::Vector2d::Zero();  // last non-degenerate segment
+  bool have_prev = false;
+  for (size_t i = 1; i < shape.size(); ++i) {
+    const Eigen::Vector2d d = shape[i] - shape[i - 1];
+    if (d.norm() < 1e-9) continue;
+    if (have_prev) {
+      double a = std::atan2(d.y(), d.x()) - std::atan2(prev.y(), prev.x());
+      while (a > M_PI) a -= 2.0 * M_PI;
+      while (a <= -M_PI) a += 2.0 * M_PI;
+      turn += a;
+    }
+    prev = d;
+    have_prev = true;
   }
   return turn;
 }
+
+double lane_turn_angle(const Lane& l) { return polyline_turn_angle(l.shape); }
 
 LaneCoord RoadMap::project(int lane_index, const Eigen::Vector2d& p) const {
   const Lane& lane = lanes_[static_cast<size_t>(lane_index)];
@@ -346,6 +356,11 @@ bool RoadMap::is_drivable(const Eigen::Vector2d& p) const {
 std::vector<int> RoadMap::connection_lanes(int from, int to) const {
   auto it = connection_lanes_.find(pair_key(from, to));
   return it == connection_lanes_.end() ? std::vector<int>{} : it->second;
+}
+
+std::vector<std::vector<int>> RoadMap::connection_chains(int from, int to) const {
+  auto it = connection_chains_.find(pair_key(from, to));
+  return it == connection_chains_.end() ? std::vector<std::vector<int>>{} : it->second;
 }
 
 double RoadMap::edge_length(int e) const { return lanes_[static_cast<size_t>(edges_[static_cast<size_t>(e)].lanes.front())].length; }

@@ -59,7 +59,10 @@ struct LaneCoord {
 LaneCoord project_polyline(const std::vector<Eigen::Vector2d>& shape, const std::vector<double>& cum_s,
                            const Eigen::Vector2d& p);
 
-/// Signed total heading change along a lane's polyline (rad, counter-clockwise positive).
+/// Signed total heading change along a polyline (rad, counter-clockwise positive); segments
+/// shorter than 1e-9 m are skipped.
+double polyline_turn_angle(const std::vector<Eigen::Vector2d>& shape);
+/// polyline_turn_angle of a lane's centre line.
 double lane_turn_angle(const Lane& lane);
 
 /// A road network loaded from a SUMO .net.xml. Immutable after load().
@@ -96,6 +99,9 @@ class RoadMap {
   const std::vector<int>& opposite_edges(int e) const { return opposite_.at(static_cast<size_t>(e)); }
   /// Internal lanes that lead from edge `from` to edge `to` (the chain pieces of each connection).
   std::vector<int> connection_lanes(int from, int to) const;
+  /// The same internal lanes as one chain per connection, each in driving order (SUMO splits a
+  /// connection that waits inside the junction, e.g. a left turn, into several pieces).
+  std::vector<std::vector<int>> connection_chains(int from, int to) const;
   /// Shortest (by length) sequence of normal edges from `from` to `to` (both included), or empty.
   std::vector<int> shortest_route(int from, int to) const;
   /// Normal edges with no successor (network exits) / no predecessor (network entries).
@@ -117,6 +123,7 @@ class RoadMap {
   std::unordered_map<std::string, int> lane_by_id_;
   // (from normal edge, to normal edge) -> internal lanes of the connections between them
   std::unordered_map<long long, std::vector<int>> connection_lanes_;
+  std::unordered_map<long long, std::vector<std::vector<int>>> connection_chains_;
 
   // uniform grid over lane segments and junction polygons for point queries
   struct SegmentRef {
