@@ -21,6 +21,7 @@ constexpr double kMaxCurveAngle = 135.0;   // deg
 constexpr double kLateralScale = 4.5;      // m, ego[8] normalisation
 constexpr double kSuccessBand = 5.0;       // m, arrive_dest longitudinal band
 constexpr double kSlotSpacing = 10.0;      // m, VEHICLE_GAP
+constexpr double kMinDrivenForSuccess = 2.0;  // m the ego must have moved before a success counts
 
 inline float clip01(double v) { return static_cast<float>(std::clamp(v, 0.0, 1.0)); }
 
@@ -138,6 +139,7 @@ std::vector<float> DrivingEnv::reset(uint64_t seed) {
   route_.reset(p);
   last_heading_ = pose.heading;
   yaw_change_ = 0.0;
+  driven_ = 0.0;
   state_ = EnvState{};
   state_.last_action = Action{};
   std::vector<float> obs;
@@ -146,6 +148,7 @@ std::vector<float> DrivingEnv::reset(uint64_t seed) {
 }
 
 void DrivingEnv::teleport_ego(const Pose2& pose, double speed) {
+  driven_ += std::hypot(pose.x - state_.ego_pose.x, pose.y - state_.ego_pose.y);
   ego_->reset(pose, speed);
   last_heading_ = pose.heading;
   state_.ego_pose = ego_->pose();
@@ -262,9 +265,11 @@ StepResult DrivingEnv::step(const Action& action) {
   // localisation and dense reward (both positions on the same reference lane)
   const Eigen::Vector2d prev(state_.ego_pose.x, state_.ego_pose.y);
   const Eigen::Vector2d now(pose.x, pose.y);
+  driven_ += (now - prev).norm();
   out.info.current_lane = route_.update(now);
-  const int ref = route_.reference_lane();
-  const double progress = scenario_->map->project(ref, now).s - scenario_->map->project(ref, prev).s;
+  const int road = route_.current_segment();
+  const int ref = route_.reference_route_lane();
+  const double progress = route_.project(road, ref, now).s - route_.project(road, ref, prev).s;
   const double speed_kmh = std::max(0.0, ego_->forward_speed()) * 3.6;
   const auto& rw = scenario_->spec.reward;
   out.info.dense_reward = rw.driving * progress + rw.speed * (speed_kmh / kMaxSpeedKmh);
@@ -309,19 +314,22 @@ void DrivingEnv::evaluate_termination(StepInfo* info) {
   const Eigen::Vector2d c(state_.ego_pose.x, state_.ego_pose.y);
   // success
   if (sc.spec.success == SuccessRule::kRouteEnd) {
-    const auto& last = route_.segments().back();
+    const int last_road = static_cast<int>(route_.segments().size()) - 1;
+    const auto& last = route_.segment(last_road);
     if (!last.junction) {
-      const int final_lane = last.lanes.back();  // rightmost lane of the final road
-      const LaneCoord lc = map.project(final_lane, c);
-      const double L = map.lane(final_lane).length;
-      const double w = map.lane(final_lane).width;
-      const double n = static_cast<double>(last.lanes.size());
+      const int final_lane = static_cast<int>(last.route_lanes.size()) - 1;  // rightmost lane of the final road
+      const LaneCoord lc = route_.project(last_road, final_lane, c);
+      const double L = last.route_lanes.back().length;
+      const double w = last.route_lanes.back().width;
+      const double n = static_cast<double>(last.route_lanes.size());
       info->success = lc.s > L - kSuccessBand && lc.s < L + kSuccessBand && lc.lateral >= (0.5 - n) * w && lc.lateral <= 0.5 * w;
     }
   } else {
     const double rc = sc.log ? reference_completion(c) : route_.route_completion();
     info->success = rc > sc.spec.success_route_completion;
   }
+  // a log whose reference is (nearly) complete at the spawn must not count before the ego drove
+  if (driven_ < kMinDrivenForSuccess) info->success = false;
   // out of road
   if (sc.spec.out_of_road == OutOfRoadRule::kRoadSurface) {
     bool off = !map.is_drivable(c);
@@ -353,8 +361,8 @@ void DrivingEnv::evaluate_termination(StepInfo* info) {
     const LaneCoord lc = project_polyline(sc.reference_path, sc.reference_cum_s, c);
     info->out_of_road = std::abs(lc.lateral) > sc.spec.max_lateral_dist || reference_completion(c) < -0.1;
   } else {
-    const int ref = route_.segment(route_.current_segment()).lanes.front();
-    info->out_of_road = std::abs(map.project(ref, c).lateral) > sc.spec.max_lateral_dist || route_.route_completion() < -0.1;
+    const double lateral = route_.project(route_.current_segment(), 0, c).lateral;
+    info->out_of_road = std::abs(lateral) > sc.spec.max_lateral_dist || route_.route_completion() < -0.1;
   }
   // crash: the ego's box overlaps a vehicle's box (our own test, not SUMO's)
   for (const auto& v : state_.vehicles)
@@ -384,12 +392,12 @@ void DrivingEnv::observe(std::vector<float>* obs) {
   const auto& seg = route_.segment(route_.current_segment());
 
   // ego state (MetaDrive order)
-  const int lane0 = seg.lanes.front();
-  const double left_dist = map.project(lane0, c).lateral + 0.5 * map.lane(lane0).width;
+  const int road = route_.current_segment();
+  const double left_dist = route_.project(road, 0, c).lateral + 0.5 * seg.route_lanes.front().width;
   o[0] = clip01(left_dist / kTotalWidth);
   o[1] = clip01((seg.total_width - left_dist) / kTotalWidth);
-  const int last_lane = seg.lanes.back();
-  const double lane_heading = map.project(last_lane, c).heading;
+  const int last_lane = static_cast<int>(seg.route_lanes.size()) - 1;
+  const double lane_heading = route_.project(road, last_lane, c).heading;
   o[2] = clip01(std::cos(pose.heading - (lane_heading - M_PI / 2)) / 2.0 + 0.5);
   const double v_kmh = std::max(0.0, ego_->forward_speed()) * 3.6;
   o[3] = clip01((v_kmh + 1.0) / (kMaxSpeedKmh + 1.0));
