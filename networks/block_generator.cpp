@@ -211,6 +211,12 @@ std::vector<Vec2> local_arc(const BlockBuilder& b, double x0, double y0, double 
   return pts;
 }
 
+// Explicit connections lane k -> lane k for every lane of two roads of b.lanes() lanes (SUMO
+// index 0 = rightmost, so MetaDrive's lane i -> lane i too).
+void connect_all_lanes(BlockBuilder& b, const std::string& from, const std::string& to) {
+  for (int k = 0; k < b.lanes(); ++k) b.draft().connections.push_back({from, to, k, k});
+}
+
 void build_straight(BlockBuilder& b, Rng& rng) {
   BlockParameters& p = b.draft().params;
   p.length_m = rng.uniform(40.0, 80.0);
@@ -251,6 +257,7 @@ void build_intersection(BlockBuilder& b, int missing_arm, bool traffic_light) {
   const std::string in = b.road("in", b.entry_node(), junction, {b.local(0, 0), centre}, n, n,
                                 has_straight ? 3 : 2);
   static const char* kArmNames[3] = {"right", "straight", "left"};
+  std::vector<std::string> arms{in};  // roads at the junction; `in` ends there, the arms start there
   for (int arm = 0; arm < 3; ++arm) {
     if (arm == missing_arm) continue;
     const double h = b.heading((arm - 1) * kPi / 2.0);
@@ -260,7 +267,15 @@ void build_intersection(BlockBuilder& b, int missing_arm, bool traffic_light) {
     const std::string road =
         b.road(kArmNames[arm], junction, end, {centre, end_pos}, n, n, through ? 3 : 2);
     b.exit({end_pos, h}, end, {in, road});
+    arms.push_back(road);
   }
+  // MetaDrive (intersection.py) builds the left turn, the straight road and the right turn of
+  // every entry with all the entry's lanes, lane i into lane i: every lane may turn either way
+  auto incoming = [&](size_t k) { return k == 0 ? arms[0] : "-" + arms[k]; };
+  auto outgoing = [&](size_t k) { return k == 0 ? "-" + arms[0] : arms[k]; };
+  for (size_t from = 0; from < arms.size(); ++from)
+    for (size_t to = 0; to < arms.size(); ++to)
+      if (to != from) connect_all_lanes(b, incoming(from), outgoing(to));
 }
 
 void build_roundabout(BlockBuilder& b, Rng& rng) {
@@ -298,6 +313,8 @@ void build_roundabout(BlockBuilder& b, Rng& rng) {
                      0, 3, true);
     b.draft().roundabout.push_back(ring[k]);
   }
+  std::string arm_in[4] = {entry, "", "", ""};        // road entering the ring at node k
+  std::string arm_out[4] = {"-" + entry, "", "", ""};  // road leaving the ring at node k
   for (int k = 1; k < 4; ++k) {
     const double h = b.heading(kPi + k * kPi / 2.0);
     const Vec2 end_pos = add(ring_pos[k], scale(unit(h), arm_length));
@@ -308,6 +325,16 @@ void build_roundabout(BlockBuilder& b, Rng& rng) {
     for (int j = 0; j < k; ++j) path.push_back(ring[j]);
     path.push_back(arm);
     b.exit({end_pos, h}, end, path);
+    arm_in[k] = "-" + arm;
+    arm_out[k] = arm;
+  }
+  // MetaDrive (roundabout.py) builds the ring parts and the exits with all the lanes of the part
+  // before them: every lane of an entry enters the ring, every ring lane may go on or leave
+  for (int k = 0; k < 4; ++k) {
+    const std::string& ring_before = ring[(k + 3) % 4];
+    connect_all_lanes(b, arm_in[k], ring[k]);
+    connect_all_lanes(b, ring_before, ring[k]);
+    connect_all_lanes(b, ring_before, arm_out[k]);
   }
 }
 

@@ -137,8 +137,10 @@ struct GeneratedMap {
   std::vector<Node> nodes;
   std::vector<Road> roads;
   std::vector<std::vector<std::string>> roundabouts;  ///< ring edge ids of each roundabout, in driving order
-  /// Explicit connections (ramps: the added lane is the rightmost one). An incoming edge listed
-  /// here gets exactly these connections; the others are left to netconvert.
+  /// Explicit connections: ramps (the added lane is the rightmost one), and MetaDrive's lane
+  /// connections in X, T and O blocks (every lane of an entry may go every way, lane k into lane
+  /// k). An incoming edge listed here gets exactly these connections; the others are left to
+  /// netconvert.
   std::vector<LaneConnection> connections;
   std::vector<ForbiddenTurn> forbidden_turns;  ///< connections removed after netconvert's guess
   std::string spawn_edge;          ///< the first block's 10 m spawn road (route_edges.front())

@@ -442,6 +442,58 @@ TEST(BlockGenerator, IntersectionThroughRoadHasPriority) {
   }
 }
 
+// The lane pairs "fromLane|toLane" of the connections from `from` to `to`.
+std::set<std::string> lane_pairs(const NetInfo& net, const std::string& from, const std::string& to) {
+  std::set<std::string> out;
+  const std::string prefix = from + "|" + to + "|";
+  for (const std::string& c : net.connection_states) {
+    if (c.rfind(prefix, 0) == 0) out.insert(c.substr(prefix.size(), c.rfind('|') - prefix.size()));
+  }
+  return out;
+}
+
+TEST(BlockGenerator, EveryLaneOfAnIntersectionOrRoundaboutEntryMayTurn) {
+  // MetaDrive's X/T/O blocks build every turn with all the lanes of the road before it
+  const std::set<std::string> all{"0|0", "1|1", "2|2"};
+  const NetInfo x = read_net(build_net(generate_map("X", 0), cache_dir()).net_path);
+  for (const std::string from : {"X1_in", "-X1_right", "-X1_straight", "-X1_left"}) {
+    for (const std::string to : {"-X1_in", "X1_right", "X1_straight", "X1_left"}) {
+      if (from == "-" + to || to == "-" + from) continue;  // no U-turns
+      EXPECT_EQ(lane_pairs(x, from, to), all) << from << " -> " << to;
+    }
+  }
+  // T: each of the three orientations (missing right, straight, left arm)
+  for (int missing = 0; missing < 3; ++missing) {
+    std::uint64_t seed = 0;
+    while (generate_map("T", seed).blocks[1].params.t_missing_arm != missing) ++seed;
+    const NetInfo t = read_net(build_net(generate_map("T", seed), cache_dir()).net_path);
+    std::vector<std::string> arms{"T1_in"};
+    for (const char* a : {"T1_right", "T1_straight", "T1_left"}) {
+      if (t.lanes.count(a)) arms.push_back(a);
+    }
+    ASSERT_EQ(arms.size(), 3u);
+    for (size_t i = 0; i < arms.size(); ++i) {
+      for (size_t j = 0; j < arms.size(); ++j) {
+        if (i == j) continue;
+        const std::string from = i == 0 ? arms[0] : "-" + arms[i];
+        const std::string to = j == 0 ? "-" + arms[0] : arms[j];
+        EXPECT_EQ(lane_pairs(t, from, to), all) << "missing " << missing << ": " << from << " -> " << to;
+      }
+    }
+  }
+  // O: every entry lane enters the ring; every ring lane goes on or leaves
+  const NetInfo o = read_net(build_net(generate_map("O", 0), cache_dir()).net_path);
+  EXPECT_EQ(lane_pairs(o, "O1_entry", "O1_ring0"), all);
+  EXPECT_EQ(lane_pairs(o, "-O1_arm2", "O1_ring2"), all);
+  EXPECT_EQ(lane_pairs(o, "O1_ring0", "O1_ring1"), all);
+  EXPECT_EQ(lane_pairs(o, "O1_ring0", "O1_arm1"), all);
+  EXPECT_EQ(lane_pairs(o, "O1_ring3", "-O1_entry"), all);
+  // the connections are in the plain XML, so they are part of the net cache key
+  EXPECT_NE(to_plain_xml(generate_map("X", 0)).connections.find(
+                "from=\"X1_in\" to=\"X1_left\" fromLane=\"0\" toLane=\"0\""),
+            std::string::npos);
+}
+
 TEST(BlockGenerator, TrafficLightsOptionMakesSignalisedIntersections) {
   BlockGeneratorOptions o;
   o.traffic_lights = true;

@@ -50,13 +50,14 @@ TEST_F(NetCacheTest, SecondBuildIsACacheHitWithoutRunningNetconvert) {
   EXPECT_TRUE(second.cache_hit);
   EXPECT_EQ(second.net_path, first.net_path);
   EXPECT_EQ(fs::last_write_time(second.net_path), mtime);  // not rewritten
-  // no temporary folders or logs are left behind: only <hash>.net.xml / .nod.xml / .edg.xml
+  // no temporary folders or logs are left behind: only <hash>.net.xml / .nod.xml / .edg.xml and
+  // .con.xml (the X block's explicit lane connections)
   int files = 0;
   for (const auto& entry : fs::directory_iterator(dir())) {
     ++files;
     EXPECT_EQ(entry.path().filename().string().rfind(first.hash, 0), 0u) << entry.path();
   }
-  EXPECT_EQ(files, 3);
+  EXPECT_EQ(files, 4);
 }
 
 TEST_F(NetCacheTest, DifferentMapsOrOptionsGetDifferentNets) {
