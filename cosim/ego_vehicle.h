@@ -42,8 +42,10 @@ struct EgoVehicleParams {
 
   // ---- tyres and suspension ----
   double friction = 0.9;             ///< tyre-ground Coulomb friction coefficient
-  double longitudinal_friction_factor = 1.0;  ///< friction along the wheel = friction * this
-                                     ///< (1: isotropic; ~2 mimics Bullet's fwdFactor 0.5, see docs)
+  /// friction along the wheel = friction * this. Default 2: Bullet's btRaycastVehicle scales the
+  /// forward impulse by fwdFactor 0.5 in its slip test, so a braking tyre takes up to 2 mu N
+  /// (docs/ego-and-lidar.md, "Braking"); 1 gives isotropic Coulomb friction.
+  double longitudinal_friction_factor = 2.0;
   double suspension_stiffness = 40.0;  ///< 1/s^2, Bullet value; spring = this * mass (N/m)
   double suspension_travel = 0.15;     ///< m, compression beyond this hits a hard bump stop
   double damping_relaxation = 4.8;     ///< 1/s, Bullet value; extension damper = this * mass

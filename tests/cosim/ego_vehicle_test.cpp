@@ -45,15 +45,18 @@ TEST(EgoVehicleTest, HardBrakingFromTwentyStopsWithoutReversing) {
     max_x = std::max(max_x, car.pose().x);
   }
   ASSERT_LT(steps, 60) << "did not stop within 6 s";
-  // The brake (130 / 0.02 s per wheel) locks the wheels, so the tyres slide at mu = 0.9:
-  // v^2 / (2 mu g) = 22.7 m. Band [20, 26] m.
-  EXPECT_GT(car.pose().x, 20.0);
-  EXPECT_LT(car.pose().x, 26.0);
-  // keep braking: the car settles, the chassis only rocks back on its springs (< 3 cm)
+  // Bullet's brake model (docs/ego-and-lidar.md, "Braking"): the brake caps the wheel's impulse
+  // at 130 N*s per 0.02 s (6500 N per wheel), the slip test lets a tyre take 2 mu N. The loaded
+  // front wheels are brake-limited, the unloaded rear ones friction-limited: ~14.2 m/s^2, 14.1 m
+  // by hand. Band [12, 16] m (22.5 m with isotropic friction).
+  EXPECT_GT(car.pose().x, 12.0);
+  EXPECT_LT(car.pose().x, 16.0);
+  // keep braking: the car settles, the chassis only rocks back on its springs (< 3 cm; the
+  // rebound after the 1.4 g stop peaks at -0.11 m/s at the chassis centre)
   for (int s = 0; s < 30; ++s) {
     env_step(car, Action{-1.0, 0.0});
     max_x = std::max(max_x, car.pose().x);
-    EXPECT_GT(car.forward_speed(), -0.1);
+    EXPECT_GT(car.forward_speed(), -0.15);
   }
   EXPECT_LT(max_x - car.pose().x, 0.03);
   EXPECT_LT(std::abs(car.forward_speed()), 0.01);
@@ -158,18 +161,37 @@ TEST(EgoVehicleTest, SuspensionTravelIsAHardBumpStop) {
   EXPECT_GT(lowest, resting - 0.01);
 }
 
-TEST(EgoVehicleTest, LongitudinalFrictionFactorShortensBraking) {
-  // factor 2 mimics Bullet's fwdFactor 0.5: the locked tyres then slide at 2 * mu
-  EgoVehicleParams p;
-  p.longitudinal_friction_factor = 2.0;
+// Distance (m) to stop from 20 m/s with acc = -1.
+double stopping_distance(const EgoVehicleParams& p) {
   EgoVehicle car(p);
   car.reset(Pose2{}, 20.0);
   for (int s = 0; s < 60 && car.forward_speed() > 0.01; ++s) env_step(car, Action{-1.0, 0.0});
-  // v^2 / (2 * 1.8 g) = 11.3 m if every wheel locked; the unloaded rear wheels and the brake
-  // torque limit on the loaded front ones (2034 N*m) make it ~14 m. Band [9, 16] m, against
-  // 22.5 m with the default factor 1.
-  EXPECT_GT(car.pose().x, 9.0);
-  EXPECT_LT(car.pose().x, 16.0);
+  return car.pose().x;
+}
+
+TEST(EgoVehicleTest, StoppingDistanceFollowsTheSampledBrakeForce) {
+  // MetaDrive samples max_brake_force in [80, 180]. At 80 (4000 N per wheel) every wheel is
+  // brake-limited except the unloaded rear ones: ~10.9 m/s^2, 18.3 m by hand; at 180 (9000 N) the
+  // tyres' 2 mu N limits: ~17.6 m/s^2, 11.4 m by hand (our car: 18.4 and 12.5 m).
+  EgoVehicleParams weak;
+  weak.max_brake_force = 80.0;
+  const double d_weak = stopping_distance(weak);
+  EXPECT_GT(d_weak, 16.5);
+  EXPECT_LT(d_weak, 20.0);
+  EgoVehicleParams strong;
+  strong.max_brake_force = 180.0;
+  const double d_strong = stopping_distance(strong);
+  EXPECT_GT(d_strong, 11.0);
+  EXPECT_LT(d_strong, 13.5);
+}
+
+TEST(EgoVehicleTest, IsotropicFrictionSlidesAtMuG) {
+  // longitudinal_friction_factor 1: the locked tyres slide at mu = 0.9, v^2 / (2 mu g) = 22.7 m
+  EgoVehicleParams p;
+  p.longitudinal_friction_factor = 1.0;
+  const double d = stopping_distance(p);
+  EXPECT_GT(d, 20.0);
+  EXPECT_LT(d, 26.0);
 }
 
 TEST(EgoVehicleTest, ResetRollsAtTheGivenSpeed) {
