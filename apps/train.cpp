@@ -205,7 +205,7 @@ TrainResult run_train(const TrainOptions& given) {
   const auto t_start = std::chrono::steady_clock::now();
   auto t_log = t_start;
   long long steps_at_log = st.env_steps, updates_at_log = st.updates;
-  const long long steps_at_start = st.env_steps;
+  double sec_per_step = 0.0;  // seconds per env step, EMA over the progress lines (for the ETA)
 
   auto run_evaluation = [&]() {
     const auto policy = agent_as_policy(agent.get());
@@ -286,11 +286,13 @@ TrainResult run_train(const TrainOptions& given) {
         metrics << j.dump() << "\n";
         metrics.flush();
         if (o.progress) {
-          const double elapsed = std::chrono::duration<double>(now - t_start).count();
-          const double overall = elapsed > 0 ? (st.env_steps - steps_at_start) / elapsed : 0.0;
+          // the ETA follows the recent time per step (an EMA over progress lines, half weight on
+          // the latest): the rate since the start counts the fast warm-up steps and made the ETA
+          // many times too short once updates began
+          if (sps > 0) sec_per_step = sec_per_step > 0 ? 0.5 * sec_per_step + 0.5 / sps : 1.0 / sps;
           std::printf("[train] step %lld/%lld (%.0f%%)  ep %lld  return(20) %.1f  SR(20) %.0f%%  %.0f steps/s  %.2f upd/s  ETA %s\n",
                       st.env_steps, o.steps, 100.0 * st.env_steps / o.steps, st.episodes, mean_ret, 100.0 * mean_sr, sps, ups,
-                      format_duration(overall > 0 ? (o.steps - st.env_steps) / overall : -1).c_str());
+                      format_duration(sec_per_step > 0 ? (o.steps - st.env_steps) * sec_per_step : -1).c_str());
           std::fflush(stdout);
         }
         t_log = now;

@@ -106,6 +106,8 @@ struct SacAgent::Replay {
 struct SacAgent::StepMetrics {
   bool finite = true;
   double critic_loss = 0, actor_loss = 0, alpha = 0, alpha_loss = 0, entropy = 0, q_mean = 0;
+  double log_std = 0;        ///< mean policy log sigma (pre-tanh) over the batch and action components
+  double abs_mean_action = 0;  ///< mean |tanh(mean)|: how far the deterministic action sits from 0
 };
 
 SacAgent::SacAgent(const ObservationSpec& spec, const SacOptions& options)
@@ -264,6 +266,8 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
   m.alpha_loss = alpha_loss.item<double>();
   m.entropy = -logp.mean().item<double>();
   m.q_mean = q1.mean().item<double>();
+  m.log_std = g.log_std.mean().item<double>();
+  m.abs_mean_action = torch::tanh(g.mean).abs().mean().item<double>();
   if (!std::isfinite(m.critic_loss) || !std::isfinite(m.actor_loss) || !std::isfinite(m.alpha_loss)) {
     m.finite = false;
     return m;
@@ -312,12 +316,15 @@ UpdateResult SacAgent::update() {
     sum.alpha_loss += m.alpha_loss;
     sum.entropy += m.entropy;
     sum.q_mean += m.q_mean;
+    sum.log_std += m.log_std;
+    sum.abs_mean_action += m.abs_mean_action;
   }
   if (result.num_updates > 0) {
     const double n = result.num_updates;
     result.metrics = {{"sac/critic_loss", sum.critic_loss / n}, {"sac/actor_loss", sum.actor_loss / n},
                       {"sac/alpha", sum.alpha / n},             {"sac/alpha_loss", sum.alpha_loss / n},
-                      {"sac/entropy", sum.entropy / n},         {"sac/q_mean", sum.q_mean / n}};
+                      {"sac/entropy", sum.entropy / n},         {"sac/q_mean", sum.q_mean / n},
+                      {"sac/log_std", sum.log_std / n},         {"sac/abs_mean_action", sum.abs_mean_action / n}};
   }
   return result;
 }

@@ -48,6 +48,18 @@ std::shared_ptr<RepresentationLossModule> default_representation(const WorldMode
 
 }  // namespace
 
+torch::Tensor lambda_returns(const torch::Tensor& reward, const torch::Tensor& cont, const torch::Tensor& value,
+                             double lambda) {
+  const int64_t h_len = reward.size(0);
+  std::vector<torch::Tensor> ret(static_cast<size_t>(h_len));
+  auto next = value[h_len];
+  for (int64_t k = h_len - 1; k >= 0; --k) {
+    next = reward[k] + cont[k + 1] * ((1.0 - lambda) * value[k + 1] + lambda * next);
+    ret[static_cast<size_t>(k)] = next;
+  }
+  return torch::stack(ret, 0);
+}
+
 WorldModelAgent::WorldModelAgent(const ObservationSpec& spec, const WorldModelOptions& options, WorldModelHooks hooks)
     : spec_(spec),
       options_(options),
@@ -115,8 +127,9 @@ WorldModelAgent::WorldModelAgent(const ObservationSpec& spec, const WorldModelOp
   n.reward = n.register_module("reward", MlpHead(ctx.feat_dim, o.units, o.reward_layers, bins, 0.0));
   n.cont = n.register_module("cont", MlpHead(ctx.feat_dim, o.units, o.continue_layers, 1, 1.0));
   n.actor = n.register_module("actor", MlpHead(actor_in, o.units, o.actor_layers, 2 * a_dim, 0.01));
-  n.critic = n.register_module("critic", MlpHead(ctx.feat_dim, o.units, o.critic_layers, bins, 0.0));
-  slow_critic_ = MlpHead(ctx.feat_dim, o.units, o.critic_layers, bins, 0.0);
+  const int64_t critic_in = o.critic_context ? actor_in : ctx.feat_dim;
+  n.critic = n.register_module("critic", MlpHead(critic_in, o.units, o.critic_layers, bins, 0.0));
+  slow_critic_ = MlpHead(critic_in, o.units, o.critic_layers, bins, 0.0);
 
   nets_->to(device_);
   slow_critic_->to(device_);
@@ -158,6 +171,11 @@ std::vector<torch::Tensor> WorldModelAgent::world_model_parameters() const {
 std::vector<torch::Tensor> WorldModelAgent::actor_parameters() const { return params_of(*nets_->actor); }
 
 std::vector<torch::Tensor> WorldModelAgent::critic_parameters() const { return params_of(*nets_->critic); }
+
+torch::Tensor WorldModelAgent::critic_input(const torch::Tensor& feat, const torch::Tensor& prev_action) const {
+  if (!options_.critic_context) return feat;
+  return policy_input(feat, prev_action);
+}
 
 torch::Tensor WorldModelAgent::policy_input(const torch::Tensor& feat, const torch::Tensor& prev_action) const {
   if (action_param_->context_dim(spec_.action_dim) == 0) return feat;
@@ -304,26 +322,31 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   }
   timings_.world_model_forward = seconds_since(t0);
 
-  // imagination from every posterior state, no gradient into the world model
+  // imagination from every posterior state. With REINFORCE nothing of the rollout needs a graph
+  // but the actor's outputs; with the pathwise ("dynamics") gradient the whole rollout keeps its
+  // graph so that the lambda-return can be differentiated into the action samples.
   t0 = Clock::now();
   const int64_t h_len = o.horizon;
-  // the actor runs once per imagined step with its graph kept (inputs carry no gradient), so the
-  // REINFORCE loss below reuses these outputs instead of a second actor pass over all H*N states
-  std::vector<torch::Tensor> feats, means, stds, samples;
+  const bool pathwise = o.actor_grad == "dynamics";
+  // the actor runs once per imagined step with its graph kept, so the actor loss below reuses these
+  // outputs instead of a second actor pass over all H*N states
+  std::vector<torch::Tensor> feats, means, stds, samples, prev_actions;
+  // a_{t-1} at each replayed step: the previous replayed action, zero at an episode start, [B, T, A]
+  const auto replay_prev_action = shift_transition_inputs(batch.action) * (1.0 - batch.is_first).unsqueeze(-1);
   {
-    torch::NoGradGuard no_grad;
+    torch::AutoGradMode rollout_grad(pathwise);
     auto state = states.post.flatten_time().detach();
-    // a_{t-1} at each start: the previous replayed action, zero at an episode start
-    auto prev_action =
-        (shift_transition_inputs(batch.action) * (1.0 - batch.is_first).unsqueeze(-1)).reshape({num, a_dim});
+    auto prev_action = replay_prev_action.reshape({num, a_dim});
     feats.push_back(rssm->feat(state));
+    prev_actions.push_back(prev_action);
     for (int64_t k = 0; k < h_len; ++k) {
       BoundedNormal step_dist;
       {
         torch::AutoGradMode with_grad(true);
         step_dist = policy(policy_input(feats.back(), prev_action));
       }
-      const auto x = BoundedNormal{step_dist.mean.detach(), step_dist.std.detach()}.sample();
+      // REINFORCE scores a stop-gradiented sample; the pathwise gradient needs the reparameterised one
+      const auto x = pathwise ? step_dist.sample() : BoundedNormal{step_dist.mean.detach(), step_dist.std.detach()}.sample();
       const auto composed = action_param_->compose(x, prev_action);
       state = rssm->imagine_step(state, n.transition->embed(composed.action, composed.residual), true);
       means.push_back(step_dist.mean);
@@ -331,43 +354,50 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
       samples.push_back(x);
       feats.push_back(rssm->feat(state));
       prev_action = composed.action;
+      prev_actions.push_back(prev_action);
     }
   }
-  const auto feat_seq = torch::stack(feats, 0);  // [H+1, N, F], no gradient
+  const auto feat_seq = torch::stack(feats, 0);  // [H+1, N, F]; a graph only with the pathwise gradient
+  const auto critic_in = critic_input(feat_seq, torch::stack(prev_actions, 0));  // [H+1, N, F (+ context)]
   timings_.imagination = seconds_since(t0);
 
   // returns, actor, critic and replay value losses
   t0 = Clock::now();
   using torch::indexing::Slice;
   torch::Tensor rew_im, con_im, v_slow, v_slow_rep;
+  // with its gradient: the replay value loss also trains the world model through the posterior
+  const auto rep_critic_in = critic_input(post_feat, replay_prev_action);  // [B, T, F (+ context)]
   {
     torch::NoGradGuard no_grad;
     const auto tail = feat_seq.index({Slice(1, torch::indexing::None)});
     rew_im = twohot_.mean(n.reward(tail));                                     // [H, N]
     const auto con_start = ((1.0 - batch.is_terminal.reshape({1, num})) * o.gamma);
     con_im = torch::cat({con_start, torch::sigmoid(n.cont(tail).squeeze(-1))}, 0);  // [H+1, N]
-    v_slow = twohot_.mean(slow_critic_(feat_seq.index({Slice(0, h_len)})));     // [H, N]
-    v_slow_rep = twohot_.mean(slow_critic_(post_feat.detach()));               // [B, T]
+    v_slow = twohot_.mean(slow_critic_(critic_in.index({Slice(0, h_len)})));   // [H, N]
+    v_slow_rep = twohot_.mean(slow_critic_(rep_critic_in));                    // [B, T]
   }
-  const auto critic_logits = n.critic(feat_seq);            // [H+1, N, K]
+  const auto critic_logits = n.critic(critic_in.detach());  // [H+1, N, K]
   const auto value = twohot_.mean(critic_logits).detach();  // [H+1, N]
-  std::vector<torch::Tensor> ret(static_cast<size_t>(h_len));
-  {
-    torch::NoGradGuard no_grad;
-    auto next = value[h_len];
-    for (int64_t k = h_len - 1; k >= 0; --k) {
-      next = rew_im[k] + con_im[k + 1] * ((1.0 - o.lambda) * value[k + 1] + o.lambda * next);
-      ret[static_cast<size_t>(k)] = next;
-    }
-  }
-  const auto returns = torch::stack(ret, 0);                                        // [H, N]
+  const auto returns = lambda_returns(rew_im, con_im, value, o.lambda);            // [H, N], no gradient
   const auto weight = torch::cumprod(con_im, 0).index({Slice(0, h_len)}).detach();  // [H, N]
   if (torch::isfinite(returns).all().item<bool>()) retnorm_.update(returns);
-  const auto adv = ((returns - value.index({Slice(0, h_len)})) / retnorm_.scale()).detach();
   const BoundedNormal dist{torch::stack(means, 0), torch::stack(stds, 0)};  // [H, N, A]
-  const auto logp = dist.log_prob(torch::stack(samples, 0));
   const auto ent = dist.entropy();
-  const auto actor_loss = (-weight * (logp * adv + o.entropy * ent)).mean();
+  torch::Tensor actor_loss;
+  if (pathwise) {
+    // the same lambda-return with its graph: rewards and values of the imagined states carry the
+    // gradient back through the RSSM steps into the reparameterised samples (continuation weights
+    // stay constants, as in DreamerV3-2023's backprop actor)
+    const auto rew_grad = twohot_.mean(n.reward(feat_seq.index({Slice(1, torch::indexing::None)})));
+    const auto value_grad = twohot_.mean(n.critic(critic_in));
+    const auto returns_grad = lambda_returns(rew_grad, con_im, value_grad, o.lambda);
+    const auto adv = (returns_grad - value.index({Slice(0, h_len)})) / retnorm_.scale();
+    actor_loss = (-weight * (adv + o.entropy * ent)).mean();
+  } else {
+    const auto adv = ((returns - value.index({Slice(0, h_len)})) / retnorm_.scale()).detach();
+    const auto logp = dist.log_prob(torch::stack(samples, 0));
+    actor_loss = (-weight * (logp * adv + o.entropy * ent)).mean();
+  }
   const auto logits_h = critic_logits.index({Slice(0, h_len)});
   const auto critic_loss =
       (weight * (twohot_.loss(logits_h, returns) + o.slowreg * twohot_.loss(logits_h, v_slow))).mean();
@@ -387,7 +417,7 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   }
   const auto rep_returns = torch::stack(rep_ret, 1);                                     // [B, T-1]
   const auto rep_weight = (1.0 - batch.is_last.index({Slice(), Slice(0, t_len - 1)}));   // [B, T-1]
-  const auto rep_logits = n.critic(post_feat.index({Slice(), Slice(0, t_len - 1)}));     // [B, T-1, K]
+  const auto rep_logits = n.critic(rep_critic_in.index({Slice(), Slice(0, t_len - 1)}));  // [B, T-1, K]
   const auto repval_loss =
       (rep_weight * (twohot_.loss(rep_logits, rep_returns) +
                      o.slowreg * twohot_.loss(rep_logits, v_slow_rep.index({Slice(), Slice(0, t_len - 1)}))))
@@ -428,7 +458,20 @@ bool WorldModelAgent::train_step(const ReplayBatch& batch, std::vector<UpdateDat
     return false;
   }
   auto t0 = Clock::now();
-  losses.total.backward();
+  if (options_.actor_grad == "dynamics") {
+    // the pathwise actor loss reaches the world model and critic through the imagined rollout:
+    // take its gradient for the actor's parameters only, then backpropagate everything else
+    const auto actor_params = actor_parameters();
+    const auto actor_grads = torch::autograd::grad({losses.actor}, actor_params, {}, false, false, true);
+    (losses.world_model + losses.critic + losses.repval).backward();
+    for (size_t i = 0; i < actor_params.size(); ++i) {
+      if (!actor_grads[i].defined()) continue;
+      auto& g = actor_params[i].mutable_grad();
+      g = g.defined() ? g + actor_grads[i] : actor_grads[i];
+    }
+  } else {
+    losses.total.backward();
+  }
   timings_.backward = seconds_since(t0);
   // a non-finite gradient anywhere skips the whole update
   double sq = 0.0;

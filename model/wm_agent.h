@@ -54,6 +54,15 @@ struct WorldModelOptions {
   double lambda = 0.95;              ///< lambda-return mixing
   double entropy = 3e-4;             ///< actor entropy bonus eta
   double actor_min_std = 0.1, actor_max_std = 1.0;  ///< bounded-normal std range
+  /// Actor gradient: "reinforce" (current DreamerV3: log-prob times the normalised advantage) or
+  /// "dynamics" (pathwise: the normalised lambda-return is differentiated through the imagined
+  /// rewards, values and RSSM steps into the reparameterised action samples; Dreamer v1/v2,
+  /// DreamerV3-2023 for continuous actions, LIDAR-AD eq. 42). With "dynamics" only the actor's
+  /// parameters receive the actor loss's gradient (the world model and critic are not moved by it).
+  std::string actor_grad = "reinforce";
+  /// The critic (and slow critic) also sees the actor's context from the previous action (for
+  /// residual actions: u_{t-1}), i.e. v(feat, u_{t-1}). No effect for absolute actions (context 0).
+  bool critic_context = false;
   double retnorm_rate = 0.01;        ///< EMA rate of the 5th / 95th return percentiles
   double slow_rate = 0.02;           ///< slow critic EMA rate
   int64_t slow_every = 1;            ///< slow critic update period (updates)
@@ -108,6 +117,12 @@ struct UpdateTimings {
   double backward = 0.0;             ///< autograd of the total loss
   double optimizer = 0.0;            ///< AGC + LaProp step and slow critic EMA
 };
+
+/// TD(lambda) returns of an imagined trajectory: R_k = r_k + c_{k+1} ((1 - lambda) v_{k+1} + lambda R_{k+1}),
+/// R_H = v_H. reward [H, N] (r_k is the reward of the step into state k+1), cont and value [H+1, N]
+/// -> [H, N]. Differentiable in all three inputs.
+torch::Tensor lambda_returns(const torch::Tensor& reward, const torch::Tensor& cont, const torch::Tensor& value,
+                             double lambda);
 
 /// All trainable modules of the agent, registered under one root (saved and loaded together).
 struct WorldModelNetsImpl : torch::nn::Module {
@@ -164,6 +179,8 @@ class WorldModelAgent : public Agent {
   /// The options, name and hook options as text, stored in and checked against agent.pt.
   std::string checkpoint_config() const;
   torch::Tensor policy_input(const torch::Tensor& feat, const torch::Tensor& prev_action) const;
+  /// The critic's input: feat, or policy_input(feat, prev_action) with options.critic_context.
+  torch::Tensor critic_input(const torch::Tensor& feat, const torch::Tensor& prev_action) const;
   BoundedNormal policy(const torch::Tensor& input);
   void update_slow_critic();
   void add_replay_step(const std::vector<float>& obs, const ActOutput* act, float reward, bool first, bool last,

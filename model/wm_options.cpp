@@ -51,6 +51,8 @@ void WorldModelOptions::validate() const {
   need(horizon >= 1, "horizon must be >= 1");
   need(gamma > 0 && gamma <= 1 && lambda >= 0 && lambda <= 1, "gamma must be in (0, 1] and lambda in [0, 1]");
   need(entropy >= 0, "entropy must be >= 0");
+  need(actor_grad == "reinforce" || actor_grad == "dynamics",
+       "actor_grad must be 'reinforce' or 'dynamics', got '" + actor_grad + "'");
   need(actor_min_std > 0 && actor_max_std > actor_min_std, "need 0 < actor_min_std < actor_max_std");
   need(retnorm_rate > 0 && retnorm_rate <= 1 && slow_rate > 0 && slow_rate <= 1 && slow_every >= 1,
        "retnorm_rate and slow_rate must be in (0, 1], slow_every >= 1");
@@ -106,6 +108,8 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"entropy", field(&O::entropy)},
       {"actor_min_std", field(&O::actor_min_std)},
       {"actor_max_std", field(&O::actor_max_std)},
+      {"actor_grad", field(&O::actor_grad)},
+      {"critic_context", field(&O::critic_context)},
       {"retnorm_rate", field(&O::retnorm_rate)},
       {"slow_rate", field(&O::slow_rate)},
       {"slow_every", field(&O::slow_every)},

@@ -127,6 +127,32 @@ TEST(LidarAdAgent, ParametrisationsComposeAsRawm) {
   EXPECT_TRUE(torch::allclose(d.residual, torch::atanh(x) - torch::atanh(prev), 1e-5, 1e-6));
 }
 
+// the input width of a head: the second size of its first weight matrix
+int64_t head_input_width(const torch::nn::Module& head) {
+  for (const auto& p : head.parameters())
+    if (p.dim() == 2) return p.size(1);
+  return -1;
+}
+
+TEST(LidarAdAgent, CriticContextFeedsThePreviousLatentActionToTheCritic) {
+  auto with = tiny_wm_options();
+  with.critic_context = true;
+  auto without = tiny_wm_options();
+  auto a = make_lidar_ad_agent("lidar-ad", tiny_spec(), with, tiny_options());
+  auto b = make_lidar_ad_agent("lidar-ad", tiny_spec(), without, tiny_options());
+  const int64_t feat = with.deter + with.stoch * with.classes;
+  EXPECT_EQ(head_input_width(*a->nets()->critic), feat + 2);  // [feat; u_{t-1}]
+  EXPECT_EQ(head_input_width(*a->slow_critic()), feat + 2);
+  EXPECT_EQ(head_input_width(*b->nets()->critic), feat);
+  // the critic's losses train with the context and stay finite, also with the pathwise actor
+  with.actor_grad = "dynamics";
+  auto c = make_lidar_ad_agent("lidar-ad", tiny_spec(), with, tiny_options());
+  drive(c.get(), 40, 13, 3);
+  std::vector<UpdateDatum> metrics;
+  ASSERT_TRUE(c->train_step(c->replay().sample(3, 8, c->device()), &metrics));
+  for (const auto& m : metrics) EXPECT_TRUE(std::isfinite(m.value)) << m.name;
+}
+
 TEST(LidarAdAgent, ArcHorizonIsAnOptionAndMustFitTheSequence) {
   auto o = tiny_options();
   o.arc.horizon = 5;

@@ -123,6 +123,64 @@ TEST(WmAgent, GradientRouting) {
   EXPECT_FALSE(unchanged(actor, actor_before));
 }
 
+TEST(WmAgent, LambdaReturnsFollowTheRecursion) {
+  // H = 2, N = 1: R_1 = r_1 + c_2 v_2; R_0 = r_0 + c_1 ((1 - l) v_1 + l R_1)
+  const auto r = torch::tensor({1.0f, 2.0f}).reshape({2, 1});
+  const auto c = torch::tensor({0.9f, 0.8f, 0.5f}).reshape({3, 1});
+  const auto v = torch::tensor({10.0f, 20.0f, 40.0f}).reshape({3, 1});
+  const auto ret = lambda_returns(r, c, v, 0.25);
+  const double r1 = 2.0 + 0.5 * 40.0;
+  const double r0 = 1.0 + 0.8 * (0.75 * 20.0 + 0.25 * r1);
+  EXPECT_NEAR(ret[1][0].item<double>(), r1, 1e-5);
+  EXPECT_NEAR(ret[0][0].item<double>(), r0, 1e-5);
+}
+
+TEST(WmAgent, PathwiseActorGradientFlowsThroughTheImaginedDynamics) {
+  auto o = tiny_options("r2dreamer");
+  o.actor_grad = "dynamics";
+  o.entropy = 0.0;  // no entropy term: every actor gradient must come through the imagined returns
+  WorldModelAgent agent(tiny_spec(), o);
+  drive(&agent, 40, 11, 2);
+  {
+    torch::NoGradGuard g;  // zero-initialised output layers would block every input gradient
+    for (auto& p : agent.critic_parameters()) p.add_(0.1 * torch::randn_like(p));
+    for (auto& p : agent.nets()->reward->parameters()) p.add_(0.1 * torch::randn_like(p));
+  }
+  const auto batch = agent.replay().sample(2, 8, torch::kCPU);
+  auto losses = agent.compute_losses(batch);
+  agent.optimizer().zero_grad();
+  losses.actor.backward({}, true);
+  // the loss depends on the actor through the reward head, the critic and the RSSM's prior steps
+  EXPECT_GT(grad_abs_sum(agent.actor_parameters()), 0.0);
+  EXPECT_GT(grad_abs_sum(agent.nets()->reward->parameters()), 0.0);
+  EXPECT_GT(grad_abs_sum(agent.nets()->rssm->parameters()), 0.0);
+  EXPECT_GT(grad_abs_sum(agent.critic_parameters()), 0.0);
+
+  // ... yet train_step moves the world model and critic only by their own losses: their gradients
+  // equal those of world-model + critic + replay-value losses alone, on the same batch and noise
+  agent.optimizer().zero_grad();
+  torch::manual_seed(11);
+  auto ref = agent.compute_losses(batch);
+  (ref.world_model + ref.critic + ref.repval).backward();
+  std::vector<torch::Tensor> others = agent.world_model_parameters();
+  for (const auto& p : agent.critic_parameters()) others.push_back(p);
+  std::vector<torch::Tensor> expected;
+  for (const auto& p : others) expected.push_back(p.grad().defined() ? p.grad().clone() : torch::zeros_like(p));
+  torch::manual_seed(11);
+  ASSERT_TRUE(agent.train_step(batch));
+  for (size_t i = 0; i < others.size(); ++i) {
+    const auto got = others[i].grad().defined() ? others[i].grad() : torch::zeros_like(others[i]);
+    EXPECT_TRUE(torch::allclose(got, expected[i], 1e-5, 1e-7)) << "tensor " << i;
+  }
+  EXPECT_GT(grad_abs_sum(agent.actor_parameters()), 0.0);
+}
+
+TEST(WmAgent, ActorGradOptionIsChecked) {
+  auto o = tiny_options();
+  o.actor_grad = "backprop";
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
 // the largest |change| of one update over a group of tensors
 double max_step(const std::vector<torch::Tensor>& ps, const std::vector<torch::Tensor>& before) {
   double m = 0.0;
