@@ -144,6 +144,7 @@ class DrivingEnv {
   bool done_ = true;
   double last_heading_ = 0.0;
   double yaw_change_ = 0.0;   // rad, |heading change| over the last step
+  double driven_ = 0.0;       // m the ego's centre moved since reset (teleports included)
   int physics_errors_ = 0;
   StepProfile profile_;
   std::unordered_set<int> routes_in_sumo_;
