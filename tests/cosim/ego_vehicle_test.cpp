@@ -161,37 +161,27 @@ TEST(EgoVehicleTest, SuspensionTravelIsAHardBumpStop) {
   EXPECT_GT(lowest, resting - 0.01);
 }
 
-// Distance (m) to stop from 20 m/s with acc = -1.
-double stopping_distance(const EgoVehicleParams& p) {
-  EgoVehicle car(p);
-  car.reset(Pose2{}, 20.0);
-  for (int s = 0; s < 60 && car.forward_speed() > 0.01; ++s) env_step(car, Action{-1.0, 0.0});
-  return car.pose().x;
-}
-
-TEST(EgoVehicleTest, StoppingDistanceFollowsTheSampledBrakeForce) {
-  // MetaDrive samples max_brake_force in [80, 180]. At 80 (4000 N per wheel) every wheel is
-  // brake-limited except the unloaded rear ones: ~10.9 m/s^2, 18.3 m by hand; at 180 (9000 N) the
-  // tyres' 2 mu N limits: ~17.6 m/s^2, 11.4 m by hand (our car: 18.4 and 12.5 m).
-  EgoVehicleParams weak;
-  weak.max_brake_force = 80.0;
-  const double d_weak = stopping_distance(weak);
-  EXPECT_GT(d_weak, 16.5);
-  EXPECT_LT(d_weak, 20.0);
-  EgoVehicleParams strong;
-  strong.max_brake_force = 180.0;
-  const double d_strong = stopping_distance(strong);
-  EXPECT_GT(d_strong, 11.0);
-  EXPECT_LT(d_strong, 13.5);
-}
-
-TEST(EgoVehicleTest, IsotropicFrictionSlidesAtMuG) {
-  // longitudinal_friction_factor 1: the locked tyres slide at mu = 0.9, v^2 / (2 mu g) = 22.7 m
-  EgoVehicleParams p;
-  p.longitudinal_friction_factor = 1.0;
-  const double d = stopping_distance(p);
-  EXPECT_GT(d, 20.0);
-  EXPECT_LT(d, 26.0);
+TEST(EgoVehicleTest, StoppingDistanceFollowsTheBrakeForceAndTheFrictionModel) {
+  // From 20 m/s with acc = -1 (docs/ego-and-lidar.md, "Braking"). MetaDrive samples
+  // max_brake_force in [80, 180]. At 80 (4000 N per wheel) the wheels are brake-limited except the
+  // unloaded rear ones: ~10.9 m/s^2, 18.3 m by hand; at 180 (9000 N) the tyres' 2 mu N limits:
+  // ~17.6 m/s^2, 11.4 m by hand (our car: 18.4 and 12.5 m). With longitudinal_friction_factor 1
+  // the locked tyres slide at mu = 0.9: v^2 / (2 mu g) = 22.7 m.
+  struct Case {
+    double brake;
+    double factor;
+    double lo, hi;  // m
+  };
+  for (const Case c : {Case{80.0, 2.0, 16.5, 20.0}, Case{180.0, 2.0, 11.0, 13.5}, Case{130.0, 1.0, 20.0, 26.0}}) {
+    EgoVehicleParams p;
+    p.max_brake_force = c.brake;
+    p.longitudinal_friction_factor = c.factor;
+    EgoVehicle car(p);
+    car.reset(Pose2{}, 20.0);
+    for (int s = 0; s < 60 && car.forward_speed() > 0.01; ++s) env_step(car, Action{-1.0, 0.0});
+    EXPECT_GT(car.pose().x, c.lo) << "brake " << c.brake << ", factor " << c.factor;
+    EXPECT_LT(car.pose().x, c.hi) << "brake " << c.brake << ", factor " << c.factor;
+  }
 }
 
 TEST(EgoVehicleTest, ResetRollsAtTheGivenSpeed) {
