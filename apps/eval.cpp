@@ -32,7 +32,8 @@ std::vector<uint64_t> evaluation_seeds(const cosim::ScenarioSpec& spec, int epis
 }
 
 EvalResult evaluate(cosim::DrivingEnv& env, Policy& policy, const std::vector<uint64_t>& seeds,
-                    const std::function<void(const cosim::EpisodeMetrics&, int)>& on_episode) {
+                    const std::function<void(const cosim::EpisodeMetrics&, int)>& on_episode,
+                    const std::function<void(const EvalStep&)>& on_step) {
   EvalResult result;
   long long steps = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -46,6 +47,7 @@ EvalResult evaluate(cosim::DrivingEnv& env, Policy& policy, const std::vector<ui
       auto r = env.step(a);
       acc.add_step(env.state().last_action, r.reward, env.state().ego_speed);
       ++steps;
+      if (on_step) on_step(EvalStep{seeds[i], &env.state(), &r});
       obs = std::move(r.obs);
       if (r.terminated || r.truncated) {
         result.episodes.push_back(acc.finish(r.info.reason, r.info.route_completion));
@@ -58,6 +60,28 @@ EvalResult evaluate(cosim::DrivingEnv& env, Policy& policy, const std::vector<ui
   result.env_steps_per_second = secs > 0 ? steps / secs : 0.0;
   result.summary = cosim::summarise(result.episodes);
   return result;
+}
+
+std::string trace_csv_header() {
+  std::string h = "seed,step,x_m,y_m,heading_rad,speed_kmh,acc,steer,reward,route_completion,lane,termination";
+  for (int i = 0; i < 19; ++i) h += ",obs" + std::to_string(i);
+  return h + "\n";
+}
+
+std::string trace_csv_row(const EvalStep& s) {
+  const auto& st = *s.state;
+  const auto& r = *s.result;
+  char buf[512];
+  std::snprintf(buf, sizeof(buf), "%llu,%d,%.4f,%.4f,%.5f,%.3f,%.4f,%.4f,%.5f,%.5f,%d,%s",
+                static_cast<unsigned long long>(s.seed), r.info.step, st.ego_pose.x, st.ego_pose.y, st.ego_pose.heading,
+                3.6 * st.ego_speed, st.last_action.acc, st.last_action.steer, r.reward, r.info.route_completion,
+                r.info.current_lane, cosim::to_string(r.info.reason).c_str());
+  std::string row = buf;
+  for (size_t i = 0; i < 19 && i < r.obs.size(); ++i) {
+    std::snprintf(buf, sizeof(buf), ",%.5f", r.obs[i]);
+    row += buf;
+  }
+  return row + "\n";
 }
 
 std::string episodes_csv(const std::vector<cosim::EpisodeMetrics>& episodes) {
@@ -130,9 +154,13 @@ EvalResult run_eval(const EvalOptions& o) {
   }
 
   std::vector<cosim::EpisodeMetrics> done;
+  std::string trace_rows = o.trace.empty() ? std::string() : trace_csv_header();
+  std::function<void(const EvalStep&)> on_step;
+  if (!o.trace.empty()) on_step = [&trace_rows](const EvalStep& s) { trace_rows += trace_csv_row(s); };
   const auto t0 = std::chrono::steady_clock::now();
   auto result = evaluate(env, *policy, seeds, [&](const cosim::EpisodeMetrics& m, int i) {
     done.push_back(m);
+    if (!o.trace.empty()) write_text_atomically(o.trace, trace_rows);
     if (!o.out.empty()) write_text_atomically((std::filesystem::path(o.out) / "episodes.csv").string(), episodes_csv(done));
     if (o.progress) {
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -142,7 +170,7 @@ EvalResult run_eval(const EvalOptions& o) {
                   m.average_speed_kmh, m.length, eta);
       std::fflush(stdout);
     }
-  });
+  }, on_step);
   if (o.progress) {
     std::printf("\n%s: %s on %s (density %.2f, %s)\n%s", "summary", policy->name().c_str(), spec.name.c_str(), spec.density,
                 cosim::to_string(o.env.backend).c_str(), summary_table(result.summary).c_str());

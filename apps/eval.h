@@ -25,6 +25,17 @@ struct EvalOptions {
   std::string out;                         ///< run directory ("" = write nothing)
   std::string checkpoint;                  ///< trained agent checkpoint directory (learned policies)
   bool progress = true;                    ///< print a line per episode and the summary table
+  /// Per-step trace CSV ("" = none): seed, step, ego pose (m, rad, world frame), speed (km/h), the
+  /// executed [acc, steer], reward, route completion, lane, termination, then the ego and
+  /// navigation observation entries obs[0..18] (docs/task.md). Written as the episodes finish.
+  std::string trace;
+};
+
+/// One step of an evaluation, as the per-step callback of evaluate() sees it.
+struct EvalStep {
+  uint64_t seed = 0;
+  const cosim::EnvState* state = nullptr;     ///< after the step
+  const cosim::StepResult* result = nullptr;  ///< the step's observation, reward, flags and info
 };
 
 /// The result of an evaluation.
@@ -40,7 +51,12 @@ std::vector<uint64_t> evaluation_seeds(const cosim::ScenarioSpec& spec, int epis
 
 /// Runs `policy` on `env` for the given seeds; calls `on_episode` after each episode.
 EvalResult evaluate(cosim::DrivingEnv& env, Policy& policy, const std::vector<uint64_t>& seeds,
-                    const std::function<void(const cosim::EpisodeMetrics&, int index)>& on_episode = {});
+                    const std::function<void(const cosim::EpisodeMetrics&, int index)>& on_episode = {},
+                    const std::function<void(const EvalStep&)>& on_step = {});
+
+/// The header and one row of the per-step trace CSV (EvalOptions::trace).
+std::string trace_csv_header();
+std::string trace_csv_row(const EvalStep& step);
 
 /// `lidarad eval`: validates every input first (nothing is written on bad input), runs, writes.
 EvalResult run_eval(const EvalOptions& options);

@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   auto* density_opt = ev->add_option("--density", eval_density, "traffic density in [0, 1] (overrides the scenario)");
   ev->add_option("--out", eval.out, "run directory for config.yaml, episodes.csv, summary.json (e.g. runs/NAME)");
   ev->add_option("--checkpoint", eval.checkpoint, "evaluate a trained agent: a run directory (latest checkpoint) or runs/NAME/checkpoints/step_N");
+  ev->add_option("--trace", eval.trace, "write a per-step trace CSV (ego pose, speed, action, reward, RC, obs 0-18) to FILE");
   add_env_options(ev, &eval.env, &eval_backend);
 
   lidarad::apps::TrainOptions train;

@@ -2,6 +2,8 @@
 #include "apps/eval.h"
 
 #include <filesystem>
+#include <map>
+#include <vector>
 #include <fstream>
 #include <sstream>
 
@@ -46,6 +48,35 @@ TEST(Eval, WritesConfigEpisodesAndSummary) {
   EXPECT_TRUE(std::filesystem::exists(out + "/config.yaml"));
   // a second evaluation into the same directory is refused
   EXPECT_THROW(run_eval(options(out)), InputError);
+}
+
+TEST(Eval, TraceHasOneRowPerStepThatMatchesTheEpisodes) {
+  const std::string dir = testing::temp_dir("eval-trace");
+  auto o = options("");
+  o.trace = dir + "/trace.csv";
+  const auto r = run_eval(o);
+  std::ifstream csv(o.trace);
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("seed,step,x_m,y_m,heading_rad,speed_kmh,acc,steer,reward,route_completion,lane,termination,obs0", 0), 0u);
+  std::map<std::string, int> rows;
+  std::map<std::string, double> reward;
+  std::string last_reason;
+  while (std::getline(csv, line)) {
+    std::stringstream ss(line);
+    std::vector<std::string> f;
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 12u + 19u) << line;
+    rows[f[0]] += 1;
+    reward[f[0]] += std::stod(f[8]);
+    last_reason = f[11];
+  }
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& e : r.episodes) {
+    EXPECT_EQ(rows[std::to_string(e.seed)], e.length);
+    EXPECT_NEAR(reward[std::to_string(e.seed)], e.reward, 1e-3);
+  }
+  EXPECT_EQ(last_reason, cosim::to_string(r.episodes.back().reason));
 }
 
 TEST(Eval, BadInputWritesNothing) {
