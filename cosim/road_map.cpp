@@ -333,7 +333,7 @@ void RoadMap::lanes_at(const Eigen::Vector2d& p, std::vector<int>* out) const {
     if ((first && t_raw < 0.0) || (last && t_raw > 1.0)) continue;
     const double t = std::clamp(t_raw, 0.0, 1.0);
     const double dist = (p - (a + t * d)).norm();
-    if (dist <= 0.5 * l.width + 1e-9) {
+    if (dist <= 0.5 * l.width + kLaneSurfaceTolerance) {
       if (std::find(out->begin(), out->end(), ref.lane) == out->end()) out->push_back(ref.lane);
     }
   }

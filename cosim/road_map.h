@@ -47,6 +47,11 @@ struct Junction {
   std::vector<Eigen::Vector2d> shape;  ///< m, world frame; may be empty for dead ends
 };
 
+/// m: slack at a lane's side edges in RoadMap::lanes_at. SUMO writes lane shapes rounded to
+/// 0.01 m, so two adjacent lanes can leave a gap of about 0.01 m; a point on their common edge
+/// must still be on a lane.
+inline constexpr double kLaneSurfaceTolerance = 0.02;
+
 /// A point expressed in a lane's frame.
 struct LaneCoord {
   double s = 0.0;        ///< m along the lane (negative before its start, > length past its end)
@@ -88,7 +93,8 @@ class RoadMap {
   Eigen::Vector2d point_at(int lane, double s, double lateral = 0.0) const;
   double heading_at(int lane, double s) const;
 
-  /// Lanes whose surface (|lateral| <= width/2, 0 <= s <= length) contains `p`.
+  /// Lanes whose surface (|lateral| <= width/2 + kLaneSurfaceTolerance, 0 <= s <= length)
+  /// contains `p`.
   void lanes_at(const Eigen::Vector2d& p, std::vector<int>* out) const;
   /// True when `p` lies inside a junction polygon.
   bool in_junction(const Eigen::Vector2d& p) const;

@@ -57,6 +57,18 @@ TEST(RoadMap, LanesAtAndDrivableArea) {
   EXPECT_FALSE(map->is_drivable({200.0, 30.0}));
 }
 
+TEST(RoadMap, LaneSurfaceAllowsSumosCoordinateRounding) {
+  // SUMO rounds shapes to 0.01 m: a point up to kLaneSurfaceTolerance (0.02 m) past a lane's side
+  // edge still lies on it, so no gap opens between adjacent lanes
+  auto map = RoadMap::load(testing::net_path("straight"));
+  std::vector<int> lanes;
+  map->lanes_at({200.0, -10.515}, &lanes);  // 1.5 cm outside the outer edge at -10.5
+  ASSERT_EQ(lanes.size(), 1u);
+  EXPECT_EQ(map->lane(lanes[0]).id, "east_0");
+  map->lanes_at({200.0, -10.53}, &lanes);
+  EXPECT_TRUE(lanes.empty());
+}
+
 TEST(RoadMap, RoutingThroughTheTIntersection) {
   auto map = RoadMap::load(testing::net_path("t_intersection"));
   const int w_in = map->find_edge("w_in");
