@@ -126,6 +126,92 @@ Polyline simplify(const Polyline& in, double tol) {
   return out;
 }
 
+/// Replaces every interior vertex that turns by more than min_turn (rad) with a circular arc
+/// tangent to both of its segments. Each arc uses the whole of an end segment and half of a
+/// segment it shares with another arc, so the arcs never overlap and the ends (and their
+/// headings) stay where they are. Arcs are sampled every 5 deg at most. *replaced counts the
+/// vertices that became arcs.
+Polyline fillet_corners(const Polyline& in, double min_turn, int* replaced) {
+  const std::size_t n = in.size();
+  if (n < 3) return in;
+  std::vector<double> len(n - 1), heading(n - 1), turn(n, 0.0);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const Vec2 d = in[i + 1] - in[i];
+    len[i] = norm(d);
+    heading[i] = std::atan2(d.y, d.x);
+  }
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    turn[i] = std::remainder(heading[i] - heading[i - 1], 2.0 * kPi);
+  }
+  auto is_arc = [&](std::size_t i) {
+    return i > 0 && i + 1 < n && std::fabs(turn[i]) > min_turn && len[i - 1] > 1e-6 &&
+           len[i] > 1e-6;
+  };
+  constexpr double kMaxStep = 5.0 * kPi / 180.0;  // rad of arc between samples
+  Polyline out{in.front()};
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    if (!is_arc(i)) {
+      out.push_back(in[i]);
+      continue;
+    }
+    const double before = len[i - 1] * (is_arc(i - 1) ? 0.5 : 1.0);
+    const double after = len[i] * (is_arc(i + 1) ? 0.5 : 1.0);
+    const double tangent = std::min(before, after);
+    const double angle = std::fabs(turn[i]);
+    const double radius = tangent / std::tan(0.5 * angle);
+    const double side = turn[i] > 0.0 ? 1.0 : -1.0;  // left turn: centre on the left
+    const Vec2 dir{std::cos(heading[i - 1]), std::sin(heading[i - 1])};
+    const Vec2 start = in[i] - tangent * dir;
+    const Vec2 centre = start + (side * radius) * Vec2{-dir.y, dir.x};
+    const double a0 = std::atan2(start.y - centre.y, start.x - centre.x);
+    const int steps = std::max(2, static_cast<int>(std::ceil(angle / kMaxStep)));
+    for (int k = 0; k <= steps; ++k) {
+      const double a = a0 + side * angle * k / steps;
+      const Vec2 p = centre + radius * Vec2{std::cos(a), std::sin(a)};
+      if (norm(p - out.back()) > 0.02) out.push_back(p);
+    }
+    ++*replaced;
+  }
+  if (norm(in.back() - out.back()) > 0.02) {
+    out.push_back(in.back());
+  } else {
+    out.back() = in.back();
+  }
+  return out;
+}
+
+constexpr double kBendWindow = 4.0;  // m of path over which a heading change counts as a bend
+
+/// The sharpest bend of pieces driven one after the other (their headings, not their positions,
+/// are joined): the largest heading change across kBendWindow metres of path, over kBendWindow
+/// (1/m), for windows centred between s_from and s_to (m along the joined pieces).
+double max_curvature(const std::vector<const Polyline*>& pieces, double s_from, double s_to) {
+  std::vector<double> seg_end, seg_heading;  // cumulative arc length at each segment's end
+  double total = 0.0;
+  for (const Polyline* line : pieces) {
+    for (std::size_t i = 0; i + 1 < line->size(); ++i) {
+      const Vec2 d = (*line)[i + 1] - (*line)[i];
+      if (norm(d) < 1e-6) continue;
+      total += norm(d);
+      seg_end.push_back(total);
+      seg_heading.push_back(std::atan2(d.y, d.x));
+    }
+  }
+  if (seg_end.empty()) return 0.0;
+  const auto heading = [&](double s) {
+    const auto it = std::lower_bound(seg_end.begin(), seg_end.end(), std::clamp(s, 0.0, total));
+    return seg_heading[std::min<std::size_t>(it - seg_end.begin(), seg_end.size() - 1)];
+  };
+  constexpr double kStep = 0.25;  // m between window centres
+  double worst = 0.0;
+  for (double c = std::max(0.0, s_from); c <= std::min(total, s_to) + 1e-9; c += kStep) {
+    const double turn = std::fabs(std::remainder(
+        heading(c + 0.5 * kBendWindow) - heading(c - 0.5 * kBendWindow), 2.0 * kPi));
+    worst = std::max(worst, turn / kBendWindow);
+  }
+  return worst;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Files, names, processes.
 
@@ -179,6 +265,28 @@ void check_common_options(const ImportOptions& o) {
   }
   if (!(o.max_lateral_dist_m > 0.0)) {
     throw InputError("ImportOptions.max_lateral_dist_m: expected > 0 m");
+  }
+  if (!(o.junction_corner_radius_m > 0.0 && o.junction_corner_radius_m <= 50.0)) {
+    throw InputError("ImportOptions.junction_corner_radius_m: expected a radius in (0, 50] m");
+  }
+  if (!(o.min_route_edge_length_m >= 0.0)) {
+    throw InputError("ImportOptions.min_route_edge_length_m: expected >= 0 m");
+  }
+  if (!(o.min_end_edge_length_m >= 0.0)) {
+    throw InputError("ImportOptions.min_end_edge_length_m: expected >= 0 m");
+  }
+  if (!(o.min_turn_radius_m >= 0.0)) {
+    throw InputError("ImportOptions.min_turn_radius_m: expected >= 0 m (0: no limit)");
+  }
+  if (o.horizon_steps < 10) throw InputError("ImportOptions.horizon_steps: expected >= 10 steps");
+  if (!(o.planning_speed_mps > 0.0 && std::isfinite(o.planning_speed_mps))) {
+    throw InputError("ImportOptions.planning_speed_mps: expected a speed > 0 m/s");
+  }
+  if (!(o.smooth_min_turn_deg < 180.0)) {
+    throw InputError("ImportOptions.smooth_min_turn_deg: expected < 180 deg (<= 0: no smoothing)");
+  }
+  if (!(o.min_sdc_moving_dist_m >= 0.0)) {
+    throw InputError("ImportOptions.min_sdc_moving_dist_m: expected >= 0 m");
   }
   if (!(o.success_route_completion > 0.0 && o.success_route_completion <= 1.0)) {
     throw InputError("ImportOptions.success_route_completion: expected a value in (0, 1]");
@@ -341,6 +449,25 @@ int run_netconvert(std::vector<std::string> args, const std::string& input,
 
 std::string yaml_quote(const std::string& s) { return Json(s).dump(); }
 
+// The scenario library's 20 held-out evaluation seeds (scenarios/*.yaml).
+const char* const kEvalSeedsYaml =
+    "seeds:\n  eval: [10000, 10001, 10002, 10003, 10004, 10005, 10006, 10007, 10008, 10009,\n"
+    "         10010, 10011, 10012, 10013, 10014, 10015, 10016, 10017, 10018, 10019]\n";
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
 std::string fmt(double v, int digits) {
   std::ostringstream ss;
   ss.setf(std::ios::fixed);
@@ -363,10 +490,17 @@ struct NetEdge {
 struct NetLink {
   int to = 0;                  ///< index into Net::edges
   double via_length = 0.0;     ///< internal (junction) lane length, m
+  /// 1/m, the sharpest bend from the from-lane's last metres through the junction lanes into the
+  /// to-lane's first metres (the most drivable of the edge pair's lane connections)
+  double curvature = 0.0;
 };
 
 struct Net {
   std::vector<NetEdge> edges;                    ///< non-internal, non-pedestrian edges
+  std::vector<double> edge_curvature;            ///< 1/m, sharpest bend of each edge's lane 0
+  /// 1/m: routes use no edge or link that bends more sharply (infinity: every one)
+  double max_route_curvature = std::numeric_limits<double>::infinity();
+  double min_route_edge_length = 0.0;  ///< m: routes use no shorter edge
   std::unordered_map<std::string, int> index;    ///< edge id -> index
   std::vector<std::vector<NetLink>> out;         ///< per edge, deduplicated by target
   int num_junctions = 0;
@@ -418,6 +552,8 @@ Net parse_net(const std::string& path) {
     if (!off.empty()) net.net_offset = off[0];
   }
   std::unordered_map<std::string, double> internal_lane_length;
+  std::unordered_map<std::string, Polyline> internal_lane_shape;
+  std::unordered_map<std::string, std::string> internal_next;  // internal lane -> next piece
   for (const auto* e = root->FirstChildElement("edge"); e; e = e->NextSiblingElement("edge")) {
     const char* id = e->Attribute("id");
     const char* function = e->Attribute("function");
@@ -426,6 +562,7 @@ Net parse_net(const std::string& path) {
       for (const auto* l = e->FirstChildElement("lane"); l; l = l->NextSiblingElement("lane")) {
         if (const char* lid = l->Attribute("id")) {
           internal_lane_length[lid] = l->DoubleAttribute("length", 0.0);
+          internal_lane_shape[lid] = parse_shape(l->Attribute("shape"));
         }
       }
       continue;
@@ -460,6 +597,19 @@ Net parse_net(const std::string& path) {
   for (const auto* c = root->FirstChildElement("connection"); c;
        c = c->NextSiblingElement("connection")) {
     const char* from = c->Attribute("from");
+    const char* via = c->Attribute("via");
+    if (from != nullptr && from[0] == ':' && via != nullptr) {
+      internal_next[std::string(from) + "_" + std::to_string(c->IntAttribute("fromLane", 0))] = via;
+    }
+  }
+  net.edge_curvature.resize(net.edges.size());
+  for (std::size_t e = 0; e < net.edges.size(); ++e) {
+    const Polyline& lane0 = net.edges[e].lanes.empty() ? Polyline{} : net.edges[e].lanes[0];
+    net.edge_curvature[e] = max_curvature({&lane0}, 0.0, polyline_length(lane0));
+  }
+  for (const auto* c = root->FirstChildElement("connection"); c;
+       c = c->NextSiblingElement("connection")) {
+    const char* from = c->Attribute("from");
     const char* to = c->Attribute("to");
     if (from == nullptr || to == nullptr) continue;
     const auto fi = net.index.find(from);
@@ -470,18 +620,38 @@ Net parse_net(const std::string& path) {
     if (dir != nullptr && (std::strcmp(dir, "t") == 0 || std::strcmp(dir, "T") == 0)) {
       continue;  // turnarounds are not used by routes
     }
+    // the turn as driven: the from-lane, the chain of junction lanes, the to-lane
+    const NetEdge& a = net.edges[fi->second];
+    const NetEdge& b = net.edges[ti->second];
+    const auto lane_of = [](const NetEdge& e, int i) -> const Polyline& {
+      static const Polyline kNone;
+      return i >= 0 && i < static_cast<int>(e.lanes.size()) ? e.lanes[i] : kNone;
+    };
+    const Polyline& in = lane_of(a, c->IntAttribute("fromLane", 0));
+    const Polyline& out = lane_of(b, c->IntAttribute("toLane", 0));
+    std::vector<const Polyline*> pieces{&in};
     double via = 0.0;
-    if (const char* v = c->Attribute("via")) {
-      const auto it = internal_lane_length.find(v);
-      if (it != internal_lane_length.end()) via = it->second;
+    const char* v = c->Attribute("via");
+    for (std::string piece = v ? v : ""; !piece.empty() && pieces.size() < 8;) {
+      const auto it = internal_lane_shape.find(piece);
+      if (it == internal_lane_shape.end()) break;
+      pieces.push_back(&it->second);
+      via += internal_lane_length[piece];
+      const auto next = internal_next.find(piece);
+      piece = next == internal_next.end() ? std::string() : next->second;
     }
+    pieces.push_back(&out);
+    const double in_len = polyline_length(in);
+    const double curvature =
+        max_curvature(pieces, std::max(0.0, in_len - kBendWindow), in_len + via + kBendWindow);
     auto& links = net.out[fi->second];
     auto existing = std::find_if(links.begin(), links.end(),
                                  [&](const NetLink& l) { return l.to == ti->second; });
     if (existing == links.end()) {
-      links.push_back({ti->second, via});
-    } else {
-      existing->via_length = std::min(existing->via_length, via);
+      links.push_back({ti->second, via, curvature});
+    } else if (curvature < existing->curvature) {
+      existing->via_length = via;
+      existing->curvature = curvature;
     }
   }
   return net;
@@ -494,6 +664,12 @@ struct ShortestPaths {
   std::vector<double> dist;  ///< route length from the source's start to each edge's end, m
   std::vector<int> prev;     ///< predecessor edge, -1 for the source / unreachable
 };
+
+/// An edge routes may use: passenger cars allowed, within the net's bend and length limits.
+bool routable(const Net& net, int e) {
+  return net.edges[e].passenger && net.edge_curvature[e] <= net.max_route_curvature &&
+         net.edges[e].length >= net.min_route_edge_length;
+}
 
 ShortestPaths dijkstra(const Net& net, int source) {
   const double inf = std::numeric_limits<double>::infinity();
@@ -508,7 +684,7 @@ ShortestPaths dijkstra(const Net& net, int source) {
     queue.pop();
     if (d > sp.dist[e]) continue;
     for (const NetLink& link : net.out[e]) {
-      if (!net.edges[link.to].passenger) continue;
+      if (!routable(net, link.to) || link.curvature > net.max_route_curvature) continue;
       const double nd = d + link.via_length + net.edges[link.to].length;
       if (nd < sp.dist[link.to]) {
         sp.dist[link.to] = nd;
@@ -553,7 +729,9 @@ Route user_route(const Net& net, const ImportOptions& o, const std::string& net_
   if (!std::isfinite(sp.dist[to])) {
     throw InputError("route from edge '" + o.from_edge + "' to edge '" + o.to_edge +
                      "' does not connect in " + net_file +
-                     " (no path over the net's connections; turnarounds are not used)");
+                     " (no path over the net's connections; turnarounds, edges shorter than "
+                     "ImportOptions.min_route_edge_length_m and edges or junction turns tighter "
+                     "than ImportOptions.min_turn_radius_m are not used)");
   }
   return {path_to(sp, to), sp.dist[to]};
 }
@@ -568,12 +746,14 @@ bool has_reversal(const Net& net, const std::vector<int>& path) {
   return false;
 }
 
-/// The longest shortest path without reversal among the sampled sources (ties: first source and
+/// The longest shortest path without reversal and at most max_length long among the sampled
+/// sources, starting and ending on edges at least min_end_length long (ties: first source and
 /// target by id).
-Route longest_route(const Net& net, int max_sources) {
+Route longest_route(const Net& net, int max_sources, double max_length, double min_end_length) {
+  const auto end_ok = [&](int e) { return net.edges[e].length >= min_end_length; };
   std::vector<int> sources;
   for (int i = 0; i < static_cast<int>(net.edges.size()); ++i) {
-    if (net.edges[i].passenger) sources.push_back(i);
+    if (routable(net, i) && end_ok(i)) sources.push_back(i);
   }
   std::sort(sources.begin(), sources.end(),
             [&](int a, int b) { return net.edges[a].id < net.edges[b].id; });
@@ -589,7 +769,10 @@ Route longest_route(const Net& net, int max_sources) {
     const ShortestPaths sp = dijkstra(net, s);
     std::vector<int> targets;
     for (int e = 0; e < static_cast<int>(net.edges.size()); ++e) {
-      if (std::isfinite(sp.dist[e]) && sp.dist[e] > best.length + 1e-9) targets.push_back(e);
+      if (std::isfinite(sp.dist[e]) && sp.dist[e] > best.length + 1e-9 &&
+          sp.dist[e] <= max_length && end_ok(e)) {
+        targets.push_back(e);
+      }
     }
     std::sort(targets.begin(), targets.end(), [&](int a, int b) {
       if (sp.dist[a] != sp.dist[b]) return sp.dist[a] > sp.dist[b];
@@ -632,6 +815,51 @@ void fill_net_counts(const Net& net, ImportResult& r) {
 // ---------------------------------------------------------------------------------------------
 // OSM / OpenDRIVE.
 
+/// Fillets the polyline kinks of netconvert's edge geometries (plain edge file `plain_edges`,
+/// written beside `raw_net`): the edges that change are patched into raw_net by a second
+/// netconvert run that writes out_net; with nothing to change raw_net is copied. Returns the
+/// number of vertices replaced by arcs; adds netconvert's warnings to *warnings.
+int smooth_edge_geometry(const fs::path& raw_net, const std::string& plain_edges,
+                         const std::string& out_net, double min_turn, const std::string& input,
+                         const fs::path& work, int* warnings) {
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(plain_edges.c_str()) != tinyxml2::XML_SUCCESS) {
+    throw BackendError("cannot read the plain edges netconvert wrote (" + plain_edges +
+                       "): " + doc.ErrorStr());
+  }
+  const auto* root = doc.FirstChildElement("edges");
+  if (root == nullptr) throw BackendError(plain_edges + ": no <edges> element");
+  int replaced = 0;
+  std::ostringstream patch;
+  patch << "<edges>\n";
+  for (const auto* e = root->FirstChildElement("edge"); e; e = e->NextSiblingElement("edge")) {
+    const char* id = e->Attribute("id");
+    const char* shape = e->Attribute("shape");
+    if (id == nullptr || shape == nullptr) continue;
+    int here = 0;
+    const Polyline smooth = fillet_corners(parse_shape(shape), min_turn, &here);
+    if (here == 0) continue;
+    replaced += here;
+    patch << "  <edge id=\"" << xml_escape(id) << "\" shape=\"";
+    for (std::size_t i = 0; i < smooth.size(); ++i) {
+      patch << (i ? " " : "") << fmt(smooth[i].x, 3) << "," << fmt(smooth[i].y, 3);
+    }
+    patch << "\"/>\n";
+  }
+  patch << "</edges>\n";
+  if (replaced == 0) {
+    fs::copy_file(raw_net, out_net, fs::copy_options::overwrite_existing);
+    return 0;
+  }
+  const fs::path patch_file = work / "smoothed.edg.xml";
+  write_text(patch_file, patch.str());
+  *warnings += run_netconvert({"--sumo-net-file", raw_net.string(), "--edge-files",
+                               patch_file.string(), "--offset.disable-normalization",
+                               "--output-file", out_net},
+                              input, work / "netconvert_smooth.log");
+  return replaced;
+}
+
 ImportResult import_with_netconvert(const std::string& input, const std::string& kind,
                                     const ImportOptions& o,
                                     const std::function<std::vector<std::string>(
@@ -648,11 +876,39 @@ ImportResult import_with_netconvert(const std::string& input, const std::string&
   r.net_file = (fs::path(o.out_dir) / (name + ".net.xml")).string();
   r.scenario_file = (fs::path(o.out_dir) / (name + ".yaml")).string();
   std::vector<std::string> args = input_args(work.path());
-  args.insert(args.end(), {"--output-file", r.net_file});
+  args.insert(args.end(), {"--default.junctions.radius", fmt(o.junction_corner_radius_m, 2)});
+  if (std::find(args.begin(), args.end(), "--lefthand") != args.end()) {
+    r.notes.push_back("left-hand traffic (netconvert --lefthand)");
+  }
+  const bool smooth = o.smooth_min_turn_deg > 0.0;
+  const fs::path raw_net = work.path() / "raw.net.xml";
+  const fs::path plain = work.path() / "plain";
+  if (smooth) {
+    args.insert(args.end(), {"--output-file", raw_net.string(), "--plain-output-prefix",
+                             plain.string()});
+  } else {
+    args.insert(args.end(), {"--output-file", r.net_file});
+  }
   r.netconvert_warnings = run_netconvert(args, input, work.path() / "netconvert.log");
-  const Net net = parse_net(r.net_file);
+  if (smooth) {
+    r.smoothed_vertices = smooth_edge_geometry(raw_net, plain.string() + ".edg.xml", r.net_file,
+                                               o.smooth_min_turn_deg * kPi / 180.0, input,
+                                               work.path(), &r.netconvert_warnings);
+    if (r.smoothed_vertices > 0) {
+      r.notes.push_back(std::to_string(r.smoothed_vertices) +
+                        " polyline vertices turning by more than " +
+                        fmt(o.smooth_min_turn_deg, 1) + " deg replaced by circular arcs");
+    }
+  }
+  Net net = parse_net(r.net_file);
   fill_net_counts(net, r);
-  const Route route = o.from_edge.empty() ? longest_route(net, o.route_sample_sources)
+  if (o.min_turn_radius_m > 0.0) net.max_route_curvature = 1.0 / o.min_turn_radius_m;
+  net.min_route_edge_length = o.min_route_edge_length_m;
+  const double dt = 0.1;  // s per env step
+  const double budget = o.route_fit == RouteFit::kRouteFitsHorizon
+                            ? o.horizon_steps * dt * o.planning_speed_mps
+                            : std::numeric_limits<double>::infinity();
+  const Route route = o.from_edge.empty() ? longest_route(net, o.route_sample_sources, budget, o.min_end_edge_length_m)
                                           : user_route(net, o, r.net_file);
   if (route.edges.empty()) {
     throw InputError(at_location(input, 0, "the imported net has no drivable (passenger) edge"));
@@ -661,6 +917,14 @@ ImportResult import_with_netconvert(const std::string& input, const std::string&
   r.route_length_m = route.length;
   const double first_len = net.edges[route.edges.front()].length;
   const double spawn = std::min(o.spawn_position_m, 0.5 * first_len);
+  const int needed = static_cast<int>(std::ceil((route.length - spawn) / o.planning_speed_mps / dt));
+  r.horizon_steps = o.route_fit == RouteFit::kRouteFitsHorizon ? std::max(o.horizon_steps, needed)
+                                                               : needed;
+  if (o.route_fit == RouteFit::kRouteFitsHorizon && needed > o.horizon_steps) {
+    r.notes.push_back("the route (" + fmt(route.length, 0) + " m) needs " +
+                      std::to_string(needed) + " steps at " + fmt(o.planning_speed_mps, 1) +
+                      " m/s: horizon raised from " + std::to_string(o.horizon_steps));
+  }
   std::ostringstream y;
   y << "name: " << name << "\n"
     << "description: " << yaml_quote(kind + " import of " + fs::path(input).filename().string() +
@@ -670,7 +934,9 @@ ImportResult import_with_netconvert(const std::string& input, const std::string&
     << "map:\n  net: " << yaml_quote(name + ".net.xml") << "\n"
     << "route:\n  edges: " << yaml_edge_list(r.route_edges) << "\n"
     << "ego:\n  spawn_lane: random\n  spawn_position: " << fmt(spawn, 2)
-    << "\n  initial_speed: 0.0\n";
+    << "\n  initial_speed: 0.0\n"
+    << "task:\n  horizon: " << r.horizon_steps << "\n"
+    << kEvalSeedsYaml;
   write_text(r.scenario_file, y.str());
   r.import_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -825,6 +1091,30 @@ Route sdc_route(const Net& net, const std::vector<SdcPose>& poses,
   return best;
 }
 
+/// ScenarioNet's moving distance of the SDC: the summed steps between its consecutive valid
+/// logged positions, m (the reader's JSON `d`).
+double sdc_moving_distance(const Json& d) {
+  const std::string sdc_id = d.at("sdc_id").get<std::string>();
+  for (const Json& t : d.at("tracks")) {
+    if (t.at("id").get<std::string>() != sdc_id) continue;
+    const auto& valid = t.at("valid");
+    const auto& xs = t.at("x");
+    const auto& ys = t.at("y");
+    double dist = 0.0;
+    bool have_last = false;
+    Vec2 last;
+    for (std::size_t k = 0; k < valid.size() && k < xs.size() && k < ys.size(); ++k) {
+      if (!valid[k].get<bool>()) continue;
+      const Vec2 p{xs[k].get<double>(), ys[k].get<double>()};
+      if (have_last) dist += norm(p - last);
+      last = p;
+      have_last = true;
+    }
+    return dist;
+  }
+  return 0.0;
+}
+
 ImportResult import_one_scenario(const std::string& file, const std::string& name,
                                  const ImportOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -848,6 +1138,16 @@ ImportResult import_one_scenario(const std::string& file, const std::string& nam
   r.net_file = (fs::path(o.out_dir) / (name + ".net.xml")).string();
   r.scenario_file = (fs::path(o.out_dir) / (name + ".yaml")).string();
   r.tracks_file = (fs::path(o.out_dir) / (name + ".tracks.json")).string();
+  r.sdc_moving_dist_m = sdc_moving_distance(d);
+  if (r.sdc_moving_dist_m < o.min_sdc_moving_dist_m) {
+    throw InputError(at_location(
+        file, 0,
+        "the SDC (track '" + d.at("sdc_id").get<std::string>() + "') moves only " +
+            fmt(r.sdc_moving_dist_m, 2) + " m over its valid frames, less than " +
+            fmt(o.min_sdc_moving_dist_m, 1) +
+            " m (ScenarioNet's sdc_moving_dist filter): there is no route to drive. "
+            "ImportOptions.min_sdc_moving_dist_m = 0 imports it anyway"));
+  }
 
   // Lanes: centre lines with at least two distinct points and 0.5 m length.
   std::vector<LogLane> lanes;
@@ -1066,6 +1366,7 @@ ImportResult import_one_scenario(const std::string& file, const std::string& nam
   }
 
   const int steps = d.at("num_steps").get<int>();
+  r.horizon_steps = steps;
   std::ostringstream y;
   y << "name: " << name << "\n"
     << "description: "
@@ -1083,21 +1384,42 @@ ImportResult import_one_scenario(const std::string& file, const std::string& nam
     << "task:\n  horizon: " << steps << "\n  success: route_completion\n"
     << "  success_route_completion: " << fmt(o.success_route_completion, 3) << "\n"
     << "  out_of_road: lateral_from_path\n  max_lateral_dist: " << fmt(o.max_lateral_dist_m, 2)
-    << "\n";
+    << "\n"
+    << kEvalSeedsYaml;
   write_text(r.scenario_file, y.str());
   r.import_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
 
+/// OpenDRIVE's traffic rule: true when some road says rule="LHT" and none says "RHT" (roads
+/// without the attribute, OpenDRIVE < 1.5, are right-hand traffic by the standard).
+bool opendrive_left_hand(const std::string& xodr_text) {
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xodr_text.c_str()) != tinyxml2::XML_SUCCESS) return false;
+  const auto* root = doc.FirstChildElement("OpenDRIVE");
+  if (root == nullptr) return false;
+  bool left = false;
+  for (const auto* r = root->FirstChildElement("road"); r; r = r->NextSiblingElement("road")) {
+    const char* rule = r->Attribute("rule");
+    if (rule == nullptr) continue;
+    if (std::strcmp(rule, "RHT") == 0) return false;
+    left = left || std::strcmp(rule, "LHT") == 0;
+  }
+  return left;
+}
+
 }  // namespace
 
 ImportResult import_osm(const std::string& osm_file, const ImportOptions& options) {
   return import_with_netconvert(osm_file, "OpenStreetMap", options, [&](const fs::path&) {
-    return std::vector<std::string>{
+    std::vector<std::string> args{
         "--osm-files", osm_file, "--geometry.remove", "--ramps.guess", "--junctions.join",
         "--roundabouts.guess", "--tls.guess-signals", "--tls.discard-simple", "--tls.join",
         "--keep-edges.by-vclass", "passenger", "--remove-edges.isolated"};
+    // OSM data does not say which side traffic keeps to: right unless the options say left.
+    if (options.traffic_side == TrafficSide::kLeft) args.push_back("--lefthand");
+    return args;
   });
 }
 
@@ -1121,8 +1443,12 @@ ImportResult import_opendrive(const std::string& xodr_file, const ImportOptions&
     }
     const fs::path local = work / "local.xodr";
     write_text(local, text);
-    return std::vector<std::string>{"--opendrive-files", local.string(), "--keep-edges.by-vclass",
-                                    "passenger", "--remove-edges.isolated"};
+    std::vector<std::string> args{"--opendrive-files", local.string(), "--keep-edges.by-vclass",
+                                  "passenger", "--remove-edges.isolated"};
+    const bool left = options.traffic_side == TrafficSide::kLeft ||
+                      (options.traffic_side == TrafficSide::kAuto && opendrive_left_hand(text));
+    if (left) args.push_back("--lefthand");
+    return args;
   });
 }
 

@@ -21,6 +21,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/action.h"
+#include "cosim/driving_env.h"
 #include "cosim/error.h"
 
 namespace lidarad::networks {
@@ -239,7 +241,9 @@ TEST_F(ImportersTest, OsmMonacoHasBothRoundaboutsAndAConnectedRoute) {
   EXPECT_EQ(net.roundabouts, 2);
   EXPECT_EQ(static_cast<int>(net.edges.size()), r.num_edges);
   expect_route_connects(net, r.route_edges);
-  EXPECT_GT(r.route_length_m, 500.0);
+  // The longest route that fits the 1000-step horizon at planning_speed_mps (4 m/s).
+  EXPECT_GT(r.route_length_m, 300.0);
+  EXPECT_LE(r.route_length_m, 1000 * 0.1 * 4.0);
   // SUMO drives it to the end (its routeLength counts junction lanes slightly differently).
   EXPECT_NEAR(sumo_route_length(r.net_file, r.route_edges, dir_), r.route_length_m,
               0.05 * r.route_length_m);
@@ -293,10 +297,107 @@ TEST_F(ImportersTest, OpenDriveNewmarketImportsWithLocalCoordinates) {
   const NetView net = read_net(r.net_file);
   EXPECT_EQ(net.proj, "!");  // the file's (wrong) geoReference is not used
   expect_route_connects(net, r.route_edges);
-  EXPECT_GT(r.route_length_m, 1000.0);
+  EXPECT_GT(r.route_length_m, 300.0);
+  EXPECT_LE(r.route_length_m, 1000 * 0.1 * 4.0);
   EXPECT_NEAR(sumo_route_length(r.net_file, r.route_edges, dir_), r.route_length_m,
               0.05 * r.route_length_m);
   EXPECT_EQ(yaml_route(YAML::LoadFile(r.scenario_file)), r.route_edges);
+}
+
+/// Largest heading change at one vertex of any normal lane of the net, degrees.
+double sharpest_vertex_turn_deg(const std::string& net_file) {
+  tinyxml2::XMLDocument doc;
+  EXPECT_EQ(doc.LoadFile(net_file.c_str()), tinyxml2::XML_SUCCESS) << net_file;
+  double worst = 0.0;
+  const auto* net = doc.FirstChildElement("net");
+  for (const auto* e = net ? net->FirstChildElement("edge") : nullptr; e;
+       e = e->NextSiblingElement("edge")) {
+    if (e->Attribute("function") != nullptr) continue;
+    for (const auto* l = e->FirstChildElement("lane"); l; l = l->NextSiblingElement("lane")) {
+      const Polyline p = parse_shape(l->Attribute("shape"));
+      for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+        const double h0 = std::atan2(p[i].second - p[i - 1].second, p[i].first - p[i - 1].first);
+        const double h1 = std::atan2(p[i + 1].second - p[i].second, p[i + 1].first - p[i].first);
+        worst = std::max(worst, std::fabs(std::remainder(h1 - h0, 2.0 * M_PI)) * 180.0 / M_PI);
+      }
+    }
+  }
+  return worst;
+}
+
+TEST_F(ImportersTest, OsmPolylineKinksBecomeArcs) {
+  REQUIRE_SHARED_DATA();
+  // Monaco's OSM ways turn by up to 117 deg at single vertices; netconvert keeps them.
+  ImportOptions raw = options_;
+  raw.name = "raw";
+  raw.smooth_min_turn_deg = 0.0;
+  const ImportResult unsmoothed = import_osm(kOsm.string(), raw);
+  EXPECT_EQ(unsmoothed.smoothed_vertices, 0);
+  EXPECT_GT(sharpest_vertex_turn_deg(unsmoothed.net_file), 60.0);
+  // Smoothed: every turn is an arc sampled every 5 deg (lane offsets of an arc add a little).
+  const ImportResult& r = SharedImports::osm();
+  EXPECT_GT(r.smoothed_vertices, 50);
+  EXPECT_LT(sharpest_vertex_turn_deg(r.net_file), 7.0);
+  // The arcs keep the edges' ends: the same edges, junctions and connections.
+  EXPECT_EQ(read_net(r.net_file).links, read_net(unsmoothed.net_file).links);
+  EXPECT_EQ(r.num_junctions, unsmoothed.num_junctions);
+}
+
+TEST_F(ImportersTest, RouteFitsTheHorizonOrTheHorizonTheRoute) {
+  REQUIRE_SHARED_DATA();
+  ImportOptions o = options_;
+  o.horizon_steps = 300;  // 30 s: 120 m at 4 m/s
+  const ImportResult fit = import_osm(kOsm.string(), o);
+  EXPECT_GT(fit.route_length_m, 60.0);
+  EXPECT_LE(fit.route_length_m, 120.0);
+  EXPECT_EQ(fit.horizon_steps, 300);
+  EXPECT_EQ(YAML::LoadFile(fit.scenario_file)["task"]["horizon"].as<int>(), 300);
+
+  o.route_fit = RouteFit::kHorizonFromRoute;
+  o.name = "from_route";
+  const ImportResult longest = import_osm(kOsm.string(), o);
+  EXPECT_GT(longest.route_length_m, 400.0);  // the longest drivable route of the net (706 m)
+  const double spawn = YAML::LoadFile(longest.scenario_file)["ego"]["spawn_position"].as<double>();
+  const int needed = static_cast<int>(std::ceil((longest.route_length_m - spawn) / 4.0 / 0.1));
+  EXPECT_EQ(longest.horizon_steps, needed);
+  EXPECT_EQ(YAML::LoadFile(longest.scenario_file)["task"]["horizon"].as<int>(), needed);
+
+  o.planning_speed_mps = 0.0;
+  EXPECT_NE(error_message([&] { import_osm(kOsm.string(), o); }).find("planning_speed_mps"),
+            std::string::npos);
+}
+
+TEST_F(ImportersTest, OpenDriveLeftHandRuleGivesALeftHandNet) {
+  REQUIRE_SHARED_DATA();
+  // Newmarket with every road marked rule="LHT" (OpenDRIVE 1.5's traffic rule).
+  std::ifstream in(kXodr);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string xodr = text.str();
+  int marked = 0;
+  for (std::size_t at = xodr.find("<road "); at != std::string::npos;
+       at = xodr.find("<road ", at + 1)) {
+    xodr.insert(at + 6, "rule=\"LHT\" ");
+    ++marked;
+  }
+  ASSERT_GT(marked, 100);
+  const fs::path lht = dir_ / "newmarket_lht.xodr";
+  std::ofstream(lht) << xodr;
+  const ImportResult r = import_opendrive(lht.string(), options_);
+  EXPECT_TRUE(std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& n) {
+    return n.find("left-hand traffic") != std::string::npos;
+  }));
+  tinyxml2::XMLDocument doc;
+  ASSERT_EQ(doc.LoadFile(r.net_file.c_str()), tinyxml2::XML_SUCCESS);
+  EXPECT_TRUE(doc.FirstChildElement("net")->BoolAttribute("lefthand", false));
+  expect_route_connects(read_net(r.net_file), r.route_edges);
+  // The unmarked file stays right-hand.
+  ImportOptions o = options_;
+  o.name = "rht";
+  tinyxml2::XMLDocument rht;
+  ASSERT_EQ(rht.LoadFile(import_opendrive(kXodr.string(), o).net_file.c_str()),
+            tinyxml2::XML_SUCCESS);
+  EXPECT_FALSE(rht.FirstChildElement("net")->BoolAttribute("lefthand", false));
 }
 
 TEST_F(ImportersTest, ScenarioNetWaymoBuildsNetTracksAndReplayScenario) {
@@ -407,6 +508,40 @@ TEST_F(ImportersTest, ScenarioNetRejectsNonScenarioAndMissingEgo) {
   const std::string missing = (dir_ / "missing.pkl").string();
   msg = error_message([&] { import_scenarionet(missing, options_); });
   EXPECT_NE(msg.find(missing), std::string::npos) << msg;
+}
+
+TEST_F(ImportersTest, ScenarioNetStandingSdcIsRefused) {
+  REQUIRE_SHARED_DATA();
+  // The real scene with its SDC held at its first valid pose for the whole log.
+  const fs::path standing = python_pickle(
+      "standing.pkl",
+      "d = pickle.load(open(SRC, 'rb'))\n"
+      "s = d['tracks'][d['metadata']['sdc_id']]['state']\n"
+      "k = int(np.argmax(s['valid']))\n"
+      "s['position'][:] = s['position'][k]; s['heading'][:] = s['heading'][k]\n"
+      "s['velocity'][:] = 0.0\n"
+      "pickle.dump(d, open(DST, 'wb'))");
+  const std::string msg = error_message([&] { import_scenarionet(standing.string(), options_); });
+  EXPECT_EQ(msg.rfind(standing.string(), 0), 0u) << msg;  // names the file first
+  EXPECT_NE(msg.find("moves only 0.00 m"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("sdc_moving_dist"), std::string::npos) << msg;
+  // The real log's SDC moves 59 m.
+  EXPECT_GT(SharedImports::waymo().sdc_moving_dist_m, 50.0);
+
+  ImportOptions o = options_;
+  o.min_sdc_moving_dist_m = 0.0;
+  const ImportResult r = import_scenarionet(standing.string(), o)[0];
+  EXPECT_DOUBLE_EQ(r.sdc_moving_dist_m, 0.0);
+  // Imported anyway, its logged path is complete at the spawn: still no success before the ego
+  // has driven (it stands still here).
+  const cosim::ScenarioSpec spec = cosim::load_scenario_spec(r.scenario_file);
+  cosim::DrivingEnv env(cosim::fixed_net_provider(spec), cosim::EnvOptions{});
+  env.reset(1);
+  for (int k = 0; k < 5; ++k) {
+    const cosim::StepResult step = env.step(Action{-1.0, 0.0});
+    EXPECT_FALSE(step.info.success) << "step " << k + 1;
+    if (step.terminated || step.truncated) break;
+  }
 }
 
 TEST_F(ImportersTest, ScenarioNetPickleOfMetaDriveClassesLoadsWithoutMetaDrive) {
