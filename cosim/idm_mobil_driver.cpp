@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <stdexcept>
 
 namespace lidarad::cosim {
@@ -15,12 +14,8 @@ bool in_segment(const RouteSegment& seg, int lane) {
   return std::find(seg.lanes.begin(), seg.lanes.end(), lane) != seg.lanes.end();
 }
 
-// radius of a lane's bend from its total heading change; infinity for straight lanes
-double lane_radius(const Lane& l) {
-  const double turn = lane_turn_angle(l);
-  if (std::abs(turn) < 10.0 * M_PI / 180.0) return std::numeric_limits<double>::infinity();
-  return l.length / std::abs(turn);
-}
+constexpr double kBendLookahead = 100.0;  // m of path checked for bends
+constexpr double kBendStep = 1.0;         // m between curvature samples
 
 }  // namespace
 
@@ -36,6 +31,7 @@ void IdmMobilOptions::validate() const {
   positive(delta, "delta");
   positive(safe_decel, "safe_decel");
   positive(max_lateral_accel, "max_lateral_accel");
+  positive(curvature_window, "curvature_window");
   positive(stanley_gain, "stanley_gain");
   positive(stanley_softening, "stanley_softening");
   positive(conflict_radius, "conflict_radius");
@@ -61,7 +57,9 @@ IdmMobilDriver::Path IdmMobilDriver::path_from(const DrivingEnv& env, int lane, 
   p.offsets.push_back(0.0);
   double length = map.lane(lane).length;
   int seg = segment;
-  while (length < 150.0 && p.lanes.size() < 12) {
+  // at least one step past the first lane, however long it is: a lane that does not lead on
+  // along the route must be known as a dead end from its start (MOBIL's strategic change)
+  while ((length < 150.0 || p.lanes.size() == 1) && p.lanes.size() < 12) {
     const int last = p.lanes.back();
     int next = -1;
     // ahead = 0: the next piece of a junction lane chain (SUMO splits internal lanes)
@@ -134,15 +132,28 @@ void IdmMobilDriver::neighbours(const DrivingEnv& env, const Path& path, double 
 double IdmMobilDriver::free_speed(const DrivingEnv& env, const Path& path, double s) const {
   const RoadMap& map = *env.scenario().map;
   double v0 = options_.desired_speed_kmh / 3.6;
+  // slow down in time for a lower cap ahead
+  auto cap_at = [&](double cap, double dist) {
+    v0 = std::min(v0, std::sqrt(cap * cap + 2.0 * options_.comfort_decel * std::max(0.0, dist)));
+  };
   for (size_t i = 0; i < path.lanes.size(); ++i) {
-    const Lane& l = map.lane(path.lanes[i]);
-    const double dist = std::max(0.0, path.offsets[i] - s);
-    if (dist > 100.0) break;
-    double cap = l.speed_limit;
-    const double r = lane_radius(l);
-    if (std::isfinite(r)) cap = std::min(cap, std::sqrt(options_.max_lateral_accel * r));
-    // slow down in time for a lower cap ahead
-    v0 = std::min(v0, std::sqrt(cap * cap + 2.0 * options_.comfort_decel * dist));
+    const double dist = path.offsets[i] - s;
+    if (dist > kBendLookahead) break;
+    cap_at(map.lane(path.lanes[i]).speed_limit, dist);
+  }
+  // bends: the heading change across a window of the path, wherever it happens (arcs, junction
+  // lanes, polyline vertices, lane joints)
+  auto heading = [&](double x) {
+    x = std::clamp(x, 0.0, path.length);
+    size_t k = 0;
+    while (k + 1 < path.lanes.size() && path.offsets[k + 1] <= x) ++k;
+    return map.heading_at(path.lanes[k], x - path.offsets[k]);
+  };
+  const double w = options_.curvature_window;
+  for (double d = 0.0; d <= kBendLookahead && s + d - 0.5 * w < path.length; d += kBendStep) {
+    const double turn = std::abs(wrap_angle(heading(s + d + 0.5 * w) - heading(s + d - 0.5 * w)));
+    if (turn < 1e-3) continue;
+    cap_at(std::sqrt(options_.max_lateral_accel * w / turn), d);
   }
   return v0;
 }

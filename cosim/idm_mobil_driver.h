@@ -25,6 +25,9 @@ struct IdmMobilOptions {
   double safe_decel = 2.0;          ///< m/s^2, MOBIL: the new follower may brake at most this
   double lane_change_cooldown = 3.0;  ///< s between lane changes
   double max_lateral_accel = 2.0;   ///< m/s^2, limits the speed in bends: v <= sqrt(a_lat * R)
+  /// m, R above is the local radius of the path ahead: this arc length over the heading change
+  /// across it (sampled every metre for 100 m), so a polyline kink counts as the bend it is
+  double curvature_window = 4.0;
   double stanley_gain = 1.5;        ///< Stanley cross-track gain k (1/s): atan(k e / (v_s + v))
   double stanley_softening = 1.0;   ///< m/s, Stanley softening speed v_s
   double turn_outward_gain = 5.0;   ///< m^2: aim |curvature| * this (<= 0.6 m) outside the lane centre in turns
