@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "cosim/geometry.h"
+
 namespace lidarad::cosim {
 namespace {
 
@@ -159,12 +161,6 @@ RouteSegment merge(const RoadMap& map, const std::vector<Piece>& pieces, size_t 
 
 double direction(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return std::atan2(b.y() - a.y(), b.x() - a.x()); }
 
-double wrap(double a) {
-  while (a > M_PI) a -= 2.0 * M_PI;
-  while (a <= -M_PI) a += 2.0 * M_PI;
-  return a;
-}
-
 // The bend of road i from the total heading change of its lane 0. SUMO samples junction lanes
 // coarsely and their first and last chords are not tangent to the roads they join, so part of a
 // turn is a heading jump at the road's ends. A jump between a junction road and a normal road
@@ -180,11 +176,11 @@ void fill_bend(std::vector<RouteSegment>* segs, size_t i, const RouteTrackerOpti
   double turn = polyline_turn_angle(shape);
   if (i > 0) {
     const auto& prev = (*segs)[i - 1].route_lanes.front().shape;
-    turn += share(i - 1) * wrap(direction(shape[0], shape[1]) - direction(prev[prev.size() - 2], prev.back()));
+    turn += share(i - 1) * wrap_angle(direction(shape[0], shape[1]) - direction(prev[prev.size() - 2], prev.back()));
   }
   if (i + 1 < segs->size()) {
     const auto& next = (*segs)[i + 1].route_lanes.front().shape;
-    turn += share(i + 1) * wrap(direction(next[0], next[1]) - direction(shape[shape.size() - 2], shape.back()));
+    turn += share(i + 1) * wrap_angle(direction(next[0], next[1]) - direction(shape[shape.size() - 2], shape.back()));
   }
   const double deg = std::abs(turn) * 180.0 / M_PI;
   if (deg < options.straight_below_deg || seg.length < 1e-6) return;
