@@ -62,6 +62,8 @@ int main(int argc, char** argv) {
   app.add_option("--batch", o.batch, "sequences per update");
   app.add_option("--length", o.length, "sequence length");
   app.add_option("--horizon", o.horizon, "imagination horizon");
+  app.add_option("--actor-grad", o.actor_grad, "reinforce or dynamics (pathwise through the imagined rollout)");
+  app.add_flag("--critic-context", o.critic_context, "the critic also sees context(a_{t-1}) (u_{t-1} for residual actions)");
   app.add_option("--repeats", repeats, "timed updates (after one warm-up)");
   app.add_option("--act-repeats", act_repeats, "timed act() calls");
   app.add_option("--threads", threads, "torch::set_num_threads (0: leave LibTorch's default)");
@@ -116,10 +118,11 @@ int main(int argc, char** argv) {
               env_or("OMP_WAIT_POLICY"), torch::get_num_threads(), blas_threads,
               lidarad::model::wm::dnnl_linear() ? "oneDNN sgemm" : "LibTorch (OpenBLAS)");
   std::printf("size: method %s deter %lld hidden %lld units %lld stoch %lld x classes %lld, batch %lld x length %lld, "
-              "horizon %lld\n",
+              "horizon %lld, actor_grad %s, critic_context %d\n",
               method.c_str(), static_cast<long long>(o.deter), static_cast<long long>(o.hidden),
               static_cast<long long>(o.units), static_cast<long long>(o.stoch), static_cast<long long>(o.classes),
-              static_cast<long long>(o.batch), static_cast<long long>(o.length), static_cast<long long>(o.horizon));
+              static_cast<long long>(o.batch), static_cast<long long>(o.length), static_cast<long long>(o.horizon),
+              o.actor_grad.c_str(), o.critic_context ? 1 : 0);
   int64_t params = 0;
   for (const auto& p : agent.nets()->parameters()) params += p.numel();
   std::printf("parameters: %.3f M\n", static_cast<double>(params) / 1e6);
