@@ -917,7 +917,8 @@ ImportResult import_with_netconvert(const std::string& input, const std::string&
   r.route_length_m = route.length;
   const double first_len = net.edges[route.edges.front()].length;
   const double spawn = std::min(o.spawn_position_m, 0.5 * first_len);
-  const int needed = static_cast<int>(std::ceil((route.length - spawn) / o.planning_speed_mps / dt));
+  const int needed =
+      std::max(1, static_cast<int>(std::ceil((route.length - spawn) / o.planning_speed_mps / dt)));
   r.horizon_steps = o.route_fit == RouteFit::kRouteFitsHorizon ? std::max(o.horizon_steps, needed)
                                                                : needed;
   if (o.route_fit == RouteFit::kRouteFitsHorizon && needed > o.horizon_steps) {
