@@ -46,6 +46,22 @@ std::shared_ptr<RepresentationLossModule> default_representation(const WorldMode
   return std::make_shared<BarlowLoss>(ctx.feat_dim, ctx.embed_dim, o.barlow_lambda, o.scale_barlow);
 }
 
+// the replay's sizes: latents for the replay context, the online window of length + context steps
+ReplayOptions replay_options(const WorldModelOptions& o, const ObservationSpec& spec) {
+  ReplayOptions r;
+  r.capacity = o.replay_capacity;
+  r.obs_dim = spec.dim();
+  r.action_dim = spec.action_dim;
+  r.seed = o.seed;
+  if (o.replay_context > 0) {
+    r.latent_deter = o.deter;
+    r.latent_stoch = o.stoch;
+    r.latent_classes = o.classes;
+  }
+  r.online_window = o.replay_online ? o.length + o.replay_context : 0;
+  return r;
+}
+
 }  // namespace
 
 torch::Tensor lambda_returns(const torch::Tensor& reward, const torch::Tensor& cont, const torch::Tensor& value,
@@ -65,7 +81,7 @@ WorldModelAgent::WorldModelAgent(const ObservationSpec& spec, const WorldModelOp
       options_(options),
       hooks_(std::move(hooks)),
       device_(resolve_device(options.device)),
-      replay_(ReplayOptions{options.replay_capacity, spec.dim(), spec.action_dim, options.seed}),
+      replay_(replay_options(options, spec)),
       retnorm_(options.retnorm_rate) {
   options_.validate();
   if (spec.dim() <= 0 || spec.action_dim <= 0) {
@@ -257,6 +273,13 @@ void WorldModelAgent::add_replay_step(const std::vector<float>& obs, const ActOu
   s.is_first = first;
   s.is_last = last;
   s.is_terminal = terminal;
+  if (act && options_.replay_context > 0 && policy_state_.deter.defined()) {
+    // the posterior act() computed for this observation: the replay context of the next window
+    const auto d = policy_state_.deter.detach().to(torch::kCPU, torch::kFloat32).reshape({-1}).contiguous();
+    const auto z = policy_state_.stoch.detach().to(torch::kCPU).reshape({options_.stoch, -1}).argmax(-1).to(torch::kUInt8);
+    s.deter.assign(d.data_ptr<float>(), d.data_ptr<float>() + d.numel());
+    s.stoch.assign(z.data_ptr<uint8_t>(), z.data_ptr<uint8_t>() + z.numel());
+  }
   replay_.add(s);
 }
 
@@ -294,8 +317,19 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   const auto embed = enc.embed.reshape({b, t_len, -1});
   const auto trans = n.transition->embed(batch.action.reshape({num, a_dim}), batch.residual.reshape({num, a_dim}))
                          .reshape({b, t_len, -1});
-  const auto states = rssm->observe(embed, shift_transition_inputs(trans), batch.is_first,
-                                    rssm->initial(b, batch.obs.device()), true);
+  // the start of every sequence: the stored context latent and the input of the true previous
+  // action (replay context), or the zero state with a zero input
+  auto start = rssm->initial(b, batch.obs.device());
+  torch::Tensor first_input;
+  const bool with_context = batch.start_deter.defined();
+  if (with_context) {
+    const auto valid = batch.start_valid.unsqueeze(-1);
+    start.deter = batch.start_deter * valid;
+    start.stoch = batch.start_stoch * valid.unsqueeze(-1);
+    first_input = n.transition->embed(batch.prev_action, batch.prev_residual) * valid;
+  }
+  const auto states = rssm->observe(embed, shift_transition_inputs(trans, first_input), batch.is_first, start, true);
+  out.posterior = states.post.detach();
   const auto post_feat = rssm->feat(states.post);  // [B, T, F]
   const auto dyn = free_bits(categorical_kl(states.post.logits.detach(), states.prior.logits), o.free_nats).mean();
   const auto rep = free_bits(categorical_kl(states.post.logits, states.prior.logits.detach()), o.free_nats).mean();
@@ -332,7 +366,9 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   // outputs instead of a second actor pass over all H*N states
   std::vector<torch::Tensor> feats, means, stds, samples, prev_actions;
   // a_{t-1} at each replayed step: the previous replayed action, zero at an episode start, [B, T, A]
-  const auto replay_prev_action = shift_transition_inputs(batch.action) * (1.0 - batch.is_first).unsqueeze(-1);
+  const auto replay_prev_action =
+      shift_transition_inputs(batch.action, with_context ? batch.prev_action : torch::Tensor()) *
+      (1.0 - batch.is_first).unsqueeze(-1);
   {
     torch::AutoGradMode rollout_grad(pathwise);
     auto state = states.post.flatten_time().detach();
@@ -483,6 +519,9 @@ bool WorldModelAgent::train_step(const ReplayBatch& batch, std::vector<UpdateDat
     ++num_skipped_;
     return false;
   }
+  if (options_.replay_context > 0 && batch.slot.defined() && batch.start_deter.defined()) {
+    replay_.update_latents(batch.slot, losses.posterior.deter, losses.posterior.stoch);
+  }
   t0 = Clock::now();
   optimizer_->step();
   ++num_updates_;
@@ -499,8 +538,8 @@ bool WorldModelAgent::train_step(const ReplayBatch& batch, std::vector<UpdateDat
 UpdateResult WorldModelAgent::update() {
   UpdateResult result;
   const int64_t bt = options_.batch * options_.length;
-  if (replay_.size() < bt) {
-    // training starts once the replay holds B*T steps; no credit is banked before that
+  if (replay_.size() < std::max(bt, options_.length + options_.replay_context)) {
+    // training starts once the replay holds B*T steps (and one window); no credit is banked before that
     pending_steps_ = 0;
     return result;
   }
@@ -511,7 +550,7 @@ UpdateResult WorldModelAgent::update() {
   std::map<std::string, std::pair<double, int>> sums;
   std::vector<std::string> order;
   for (int64_t i = 0; i < due; ++i) {
-    auto batch = replay_.sample(options_.batch, options_.length, device_);
+    auto batch = replay_.sample(options_.batch, options_.length, device_, options_.replay_context);
     std::vector<UpdateDatum> m;
     if (!train_step(batch, &m)) {
       ++result.num_skipped_nonfinite;

@@ -47,6 +47,13 @@ struct WorldModelOptions {
   int64_t batch = 16;               ///< B, sequences per update
   int64_t length = 64;              ///< T, steps per sequence
   int64_t replay_capacity = 500000; ///< steps
+  /// DreamerV3's replay context: 1 = each replayed sequence starts from the posterior latent stored
+  /// for the step before it (written when acting, refreshed after every training pass) with the
+  /// true previous action a_{-1}; 0 = from the zero state with a_{-1} = 0.
+  int64_t replay_context = 1;
+  /// DreamerV3's online queue (`replay.online`): every new window of length + context steps is
+  /// trained on in the next batches before uniform sampling resumes.
+  bool replay_online = true;
 
   // imagination and returns
   int64_t horizon = 15;              ///< imagined steps H
@@ -107,6 +114,7 @@ struct WorldModelLosses {
   torch::Tensor critic;       ///< scaled imagination value loss
   torch::Tensor repval;       ///< scaled replay value loss
   std::vector<UpdateDatum> metrics;  ///< unscaled terms and diagnostics
+  RssmState posterior;               ///< the posterior sequence of the batch, detached, [B, T, ...] (replay context)
 };
 
 /// Wall-clock seconds of the phases of the latest compute_losses / train_step.

@@ -48,6 +48,7 @@ void WorldModelOptions::validate() const {
   need(batch >= 1 && length >= 2, "batch must be >= 1 and length >= 2");
   need(batch * length >= 2, "batch * length must be >= 2 (Barlow statistics)");
   need(replay_capacity >= batch * length, "replay_capacity must hold at least batch * length steps");
+  need(replay_context == 0 || replay_context == 1, "replay_context must be 0 or 1");
   need(horizon >= 1, "horizon must be >= 1");
   need(gamma > 0 && gamma <= 1 && lambda >= 0 && lambda <= 1, "gamma must be in (0, 1] and lambda in [0, 1]");
   need(entropy >= 0, "entropy must be >= 0");
@@ -102,6 +103,8 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"batch", field(&O::batch)},
       {"length", field(&O::length)},
       {"replay_capacity", field(&O::replay_capacity)},
+      {"replay_context", field(&O::replay_context)},
+      {"replay_online", field(&O::replay_online)},
       {"horizon", field(&O::horizon)},
       {"gamma", field(&O::gamma)},
       {"lambda", field(&O::lambda)},

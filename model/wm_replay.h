@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <random>
 #include <string>
 #include <vector>
@@ -16,6 +17,14 @@ struct ReplayOptions {
   int64_t obs_dim = 259;      ///< observation length
   int64_t action_dim = 2;     ///< action (and residual) length
   uint64_t seed = 0;          ///< sampler seed
+  /// Stored RSSM latent per step, for the replay context (0 = none): the GRU state size D and
+  /// the categorical latent shape S x C (stored as S class indices).
+  int64_t latent_deter = 0, latent_stoch = 0, latent_classes = 0;
+  /// DreamerV3's online queue: every `online_window` added steps the window of the newest
+  /// `online_window` steps is queued, and sample() takes queued windows (oldest first) before it
+  /// draws uniformly, so every new step is trained on soon after it arrives. 0 = off. The agent
+  /// sets it to length + context.
+  int64_t online_window = 0;
 };
 
 /// One stored step in DreamerV3's layout: the observation o_t, the reward that arrived with it,
@@ -28,6 +37,9 @@ struct ReplayStep {
   bool is_first = false;        ///< o_t starts an episode
   bool is_last = false;         ///< o_t ends an episode (terminal or truncated)
   bool is_terminal = false;     ///< o_t ends it by termination (no bootstrap)
+  /// The posterior latent at o_t (replay context); empty = none yet (a zero state is used).
+  std::vector<float> deter;       ///< h_t, [latent_deter]
+  std::vector<uint8_t> stoch;     ///< class index of each latent of z_t, [latent_stoch]
 };
 
 /// A batch of sequences, every tensor float32 on the requested device.
@@ -39,6 +51,13 @@ struct ReplayBatch {
   torch::Tensor is_first;     ///< [B, T], 0/1
   torch::Tensor is_last;      ///< [B, T], 0/1
   torch::Tensor is_terminal;  ///< [B, T], 0/1
+  /// Replay context (sample() with context = 1; undefined otherwise): the step before the window.
+  torch::Tensor start_deter;     ///< its stored h, [B, D] (zeros where none is stored)
+  torch::Tensor start_stoch;     ///< its stored z as one-hot, [B, S, C]
+  torch::Tensor start_valid;     ///< 1 where a latent was stored for it, [B]
+  torch::Tensor prev_action;     ///< its action a_{-1}, [B, A] (the true previous action)
+  torch::Tensor prev_residual;   ///< its residual du_{-1}, [B, A]
+  torch::Tensor slot;            ///< buffer slot of every window step, [B, T] int64 (CPU), for update_latents
 };
 
 /// A ring buffer of steps in insertion order; sequences are windows of consecutive steps drawn
@@ -59,8 +78,18 @@ class SequenceReplay {
   /// True when at least `length` steps are stored (one window can be sampled).
   bool can_sample(int64_t length) const { return size_ >= length; }
 
-  /// Samples `batch` windows of `length` steps uniformly with the buffer's own RNG.
-  ReplayBatch sample(int64_t batch, int64_t length, const torch::Device& device);
+  /// Samples `batch` windows of `length` steps with the buffer's own RNG: queued online windows
+  /// first (when options.online_window > 0), then uniformly. With `context` = 1 each window is
+  /// preceded by one context step whose stored latent and action fill the batch's start_* and
+  /// prev_* fields (DreamerV3's replay context); online windows then span context + length steps.
+  ReplayBatch sample(int64_t batch, int64_t length, const torch::Device& device, int64_t context = 0);
+
+  /// Writes posterior latents back to the slots of a sampled batch (DreamerV3 refreshes the stored
+  /// context latents after every training pass): deter [B, T, D], stoch one-hot [B, T, S, C].
+  void update_latents(const torch::Tensor& slot, const torch::Tensor& deter, const torch::Tensor& stoch);
+
+  /// Windows waiting in the online queue.
+  int64_t online_pending() const { return static_cast<int64_t>(online_queue_.size()); }
 
   /// Writes / restores contents, counters and the sampler RNG under `prefix` in an archive.
   void save(torch::serialize::OutputArchive& archive, const std::string& prefix) const;
@@ -72,6 +101,10 @@ class SequenceReplay {
   ReplayOptions options_;
   std::vector<float> obs_, action_, residual_, reward_;
   std::vector<uint8_t> first_, last_, terminal_;
+  std::vector<float> deter_;           ///< [capacity * latent_deter]
+  std::vector<uint8_t> stoch_;         ///< [capacity * latent_stoch]
+  std::vector<uint8_t> latent_valid_;  ///< 1 where a latent is stored
+  std::deque<int64_t> online_queue_;   ///< window starts as counts of steps ever added (total_added ids)
   int64_t size_ = 0;         ///< stored steps
   int64_t head_ = 0;         ///< physical index of the oldest step
   int64_t total_added_ = 0;

@@ -175,6 +175,55 @@ TEST(WmAgent, PathwiseActorGradientFlowsThroughTheImaginedDynamics) {
   EXPECT_GT(grad_abs_sum(agent.actor_parameters()), 0.0);
 }
 
+TEST(WmAgent, ReplayContextStartsSequencesFromTheStoredLatentAndPreviousAction) {
+  auto o = tiny_options("r2dreamer");
+  ASSERT_EQ(o.replay_context, 1);  // DreamerV3's default
+  WorldModelAgent agent(tiny_spec(), o);
+  drive(&agent, 60, 25, 4);
+  // act() stored its posterior with every step it acted on
+  auto batch = agent.replay().sample(2, 8, torch::kCPU, 1);
+  ASSERT_TRUE(batch.start_deter.defined());
+  // the start latent and the previous action change the posterior of the first step ...
+  torch::manual_seed(3);
+  const auto with = agent.compute_losses(batch).posterior;
+  auto zero = batch;
+  zero.start_deter = torch::zeros_like(batch.start_deter);
+  zero.start_stoch = torch::zeros_like(batch.start_stoch);
+  zero.prev_action = torch::zeros_like(batch.prev_action);
+  torch::manual_seed(3);
+  const auto without = agent.compute_losses(zero).posterior;
+  using torch::indexing::Slice;
+  for (int i = 0; i < 2; ++i) {
+    if (batch.is_first[i][0].item<float>() > 0 || batch.start_valid[i].item<float>() == 0) continue;
+    EXPECT_FALSE(torch::allclose(with.deter.index({i, 0}), without.deter.index({i, 0})));
+  }
+  // ... and a training pass writes its posterior back as the context of later windows
+  torch::manual_seed(3);  // the same noise as `with`, so the pass computes that posterior again
+  ASSERT_TRUE(agent.train_step(batch));
+  for (int tries = 0; tries < 200; ++tries) {
+    const auto c = agent.replay().sample(1, 2, torch::kCPU, 1);
+    const int64_t ctx_slot = c.slot[0][0].item<int64_t>() - 1;
+    const auto hit = (batch.slot == ctx_slot).nonzero();
+    if (hit.size(0) == 0) continue;
+    const auto bi = hit[0][0].item<int64_t>(), ti = hit[0][1].item<int64_t>();
+    EXPECT_TRUE(torch::allclose(c.start_deter[0], with.deter.index({bi, ti}), 1e-6, 1e-6));
+    return;
+  }
+  FAIL() << "no window started after a refreshed step";
+}
+
+TEST(WmAgent, ReplayContextZeroKeepsTheZeroStart) {
+  auto o = tiny_options("r2dreamer");
+  o.replay_context = 0;
+  o.replay_online = false;
+  WorldModelAgent agent(tiny_spec(), o);
+  drive(&agent, 40, 13, 4, true);
+  EXPECT_GT(agent.num_updates(), 0);
+  EXPECT_EQ(agent.replay().online_pending(), 0);
+  o.replay_context = 2;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
 TEST(WmAgent, ActorGradOptionIsChecked) {
   auto o = tiny_options();
   o.actor_grad = "backprop";

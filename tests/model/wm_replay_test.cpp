@@ -1,6 +1,8 @@
 // Tests model/wm_replay.cpp: windows of consecutive steps, ring overwrite, seeding, save/load.
 #include "model/wm_replay.h"
 
+#include <sstream>
+
 #include <gtest/gtest.h>
 
 namespace lidarad::model::wm {
@@ -37,6 +39,111 @@ TEST(WmReplay, SamplesConsecutiveWindows) {
       EXPECT_FLOAT_EQ(b.is_first[i][t].item<float>(), static_cast<int>(start + t) % 10 == 0 ? 1.0f : 0.0f);
     }
   }
+}
+
+// a replay whose steps carry a latent: deter = [id, 2 id], z = class (id mod 3) for both latents
+ReplayOptions latent_opts(int64_t cap, int64_t online_window = 0) {
+  ReplayOptions o = opts(cap);
+  o.latent_deter = 2;
+  o.latent_stoch = 2;
+  o.latent_classes = 3;
+  o.online_window = online_window;
+  return o;
+}
+
+ReplayStep latent_step(float id, bool first = false) {
+  ReplayStep s = step(id, first);
+  s.deter = {id, 2 * id};
+  const auto c = static_cast<uint8_t>(static_cast<int>(id) % 3);
+  s.stoch = {c, c};
+  return s;
+}
+
+TEST(WmReplay, OnlineQueueServesTheNewestWindowsFirstInOrder) {
+  SequenceReplay r(latent_opts(100, 4));
+  for (int i = 0; i < 12; ++i) r.add(latent_step(static_cast<float>(i)));
+  EXPECT_EQ(r.online_pending(), 3);  // windows starting at steps 0, 4, 8
+  const auto a = r.sample(2, 4, torch::kCPU);
+  EXPECT_FLOAT_EQ(a.reward[0][0].item<float>(), 0.0f);
+  EXPECT_FLOAT_EQ(a.reward[1][0].item<float>(), 4.0f);
+  EXPECT_EQ(r.online_pending(), 1);
+  const auto b = r.sample(1, 4, torch::kCPU);
+  EXPECT_FLOAT_EQ(b.reward[0][0].item<float>(), 8.0f);
+  EXPECT_EQ(r.online_pending(), 0);
+  for (int i = 12; i < 16; ++i) r.add(latent_step(static_cast<float>(i)));
+  EXPECT_EQ(r.online_pending(), 1);
+  EXPECT_FLOAT_EQ(r.sample(1, 4, torch::kCPU).reward[0][0].item<float>(), 12.0f);
+  // without the queue the first window is a uniform draw, not the newest data
+  SequenceReplay u(latent_opts(100, 0));
+  for (int i = 0; i < 12; ++i) u.add(latent_step(static_cast<float>(i)));
+  EXPECT_EQ(u.online_pending(), 0);
+}
+
+TEST(WmReplay, QueuedWindowsThatWereOverwrittenAreDropped) {
+  SequenceReplay r(latent_opts(6, 3));
+  for (int i = 0; i < 9; ++i) r.add(latent_step(static_cast<float>(i)));  // windows 0, 3, 6; step 0-2 gone
+  const auto b = r.sample(1, 3, torch::kCPU);
+  EXPECT_FLOAT_EQ(b.reward[0][0].item<float>(), 3.0f);
+  EXPECT_EQ(r.online_pending(), 1);
+}
+
+TEST(WmReplay, ContextGivesTheStoredLatentAndTheTruePreviousAction) {
+  SequenceReplay r(latent_opts(100));
+  r.add(step(0.0f, true));  // no latent stored for step 0
+  for (int i = 1; i < 30; ++i) r.add(latent_step(static_cast<float>(i)));
+  const auto b = r.sample(16, 5, torch::kCPU, 1);
+  ASSERT_TRUE(b.start_deter.defined());
+  EXPECT_EQ(b.start_stoch.sizes(), torch::IntArrayRef({16, 2, 3}));
+  for (int i = 0; i < 16; ++i) {
+    const float first = b.reward[i][0].item<float>();  // id of the window's first step
+    const float ctx = first - 1;                       // the context step before it
+    ASSERT_GE(ctx, 0.0f);
+    EXPECT_FLOAT_EQ(b.prev_action[i][0].item<float>(), 10 * ctx);
+    const bool stored = ctx > 0;
+    EXPECT_FLOAT_EQ(b.start_valid[i].item<float>(), stored ? 1.0f : 0.0f);
+    EXPECT_FLOAT_EQ(b.start_deter[i][1].item<float>(), stored ? 2 * ctx : 0.0f);
+    if (stored) {
+      const int c = static_cast<int>(ctx) % 3;
+      EXPECT_FLOAT_EQ(b.start_stoch[i][0][c].item<float>(), 1.0f);
+      EXPECT_FLOAT_EQ(b.start_stoch[i].sum().item<float>(), 2.0f);
+    }
+    EXPECT_EQ(b.slot[i][0].item<int64_t>(), static_cast<int64_t>(first));
+  }
+  // update_latents writes posterior latents back to the sampled slots
+  const auto deter = torch::full({16, 5, 2}, -7.0f);
+  auto stoch = torch::zeros({16, 5, 2, 3});
+  stoch.index_put_({torch::indexing::Slice(), torch::indexing::Slice(), torch::indexing::Slice(), 2}, 1.0f);
+  r.update_latents(b.slot, deter, stoch);
+  // a window right after a refreshed step now starts from the new latent
+  bool checked = false;
+  for (int tries = 0; tries < 50 && !checked; ++tries) {
+    const auto c = r.sample(1, 2, torch::kCPU, 1);
+    const int64_t ctx_slot = c.slot[0][0].item<int64_t>() - 1;
+    const bool refreshed = (b.slot == ctx_slot).any().item<bool>();
+    if (!refreshed) continue;
+    EXPECT_FLOAT_EQ(c.start_deter[0][0].item<float>(), -7.0f);
+    EXPECT_FLOAT_EQ(c.start_stoch[0][1][2].item<float>(), 1.0f);
+    EXPECT_FLOAT_EQ(c.start_valid[0].item<float>(), 1.0f);
+    checked = true;
+  }
+  EXPECT_TRUE(checked);
+}
+
+TEST(WmReplay, LatentsAndQueueSurviveSaveAndLoad) {
+  SequenceReplay a(latent_opts(50, 4));
+  for (int i = 0; i < 10; ++i) a.add(latent_step(static_cast<float>(i)));
+  torch::serialize::OutputArchive out;
+  a.save(out, "r/");
+  std::stringstream buf;
+  out.save_to(buf);
+  torch::serialize::InputArchive in;
+  in.load_from(buf);
+  SequenceReplay b(latent_opts(50, 4));
+  b.load(in, "r/");
+  EXPECT_EQ(b.online_pending(), a.online_pending());
+  const auto x = a.sample(3, 3, torch::kCPU, 1), y = b.sample(3, 3, torch::kCPU, 1);
+  EXPECT_TRUE(torch::equal(x.start_deter, y.start_deter));
+  EXPECT_TRUE(torch::equal(x.reward, y.reward));
 }
 
 TEST(WmReplay, RingDropsOldestSteps) {

@@ -56,15 +56,17 @@ inline std::vector<ActOutput> drive_fake_env(wm::WorldModelAgent* agent, int ste
   agent->begin_episode();
   for (int i = 0; i < steps; ++i) {
     Transition tr;
-    tr.obs = obs;
-    tr.act = agent->act(obs, true);
+    // swap, not copy-assign: GCC 12 at -O3 reports a false -Wnonnull on the inlined copy into the
+    // empty vector (obs is replaced below anyway)
+    tr.obs.swap(obs);
+    tr.act = agent->act(tr.obs, true);
     acts.push_back(tr.act);
     tr.next_obs = random_obs(rng, dim);
     tr.reward = reward_scale * tr.act.action.acc;
     tr.terminated = (i + 1) % episode_len == 0;
     agent->observe(tr);
     if (train) agent->update();
-    obs = tr.next_obs;
+    obs = std::vector<float>(tr.next_obs);
     if (tr.terminated) {
       agent->begin_episode();
       obs = random_obs(rng, dim);
