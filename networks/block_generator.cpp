@@ -111,6 +111,10 @@ struct Draft {
   std::vector<LaneConnection> connections;
   std::vector<ForbiddenTurn> forbidden;
   std::vector<Capsule> footprint;
+  BlockTraffic traffic;  // spawn / respawn / inverse edges known when the block is built
+  // X, T, O: the inbound edges of the exits the next block does not use are respawn edges (and
+  // spawn edges), added when the map is assembled (MetaDrive removes a socket's road on use)
+  bool respawn_at_free_exits = false;
 };
 
 // Builds one block's nodes and roads in the frame of its entry socket (x forward, y left).
@@ -179,11 +183,23 @@ class BlockBuilder {
     e.pose = pose;
     e.node = node;
     e.edge = path.back();
+    for (const Road& r : draft_.roads)
+      if (r.id == e.edge && r.backward_lanes > 0) e.inbound_edge = "-" + r.id;
     e.path = std::move(path);
     draft_.exits.push_back(std::move(e));
   }
 
   Draft& draft() { return draft_; }
+  // MetaDrive's positive lanes (trigger candidates) and, for need_inverse_traffic, the opposite
+  // edges of the given forward roads
+  void spawn_on(const std::vector<std::string>& roads, bool with_inverse) {
+    for (const std::string& id : roads) {
+      draft_.traffic.spawn_edges.push_back(id);
+      if (!with_inverse) continue;
+      for (const Road& r : draft_.roads)
+        if (r.id == id && r.backward_lanes > 0) draft_.traffic.inverse_edges.push_back("-" + id);
+    }
+  }
 
  private:
   std::string prefix_;
@@ -225,6 +241,7 @@ void build_straight(BlockBuilder& b, Rng& rng) {
   const std::string road =
       b.road("road", b.entry_node(), end, {b.local(0, 0), b.local(p.length_m, 0)}, n, n);
   b.exit({b.local(p.length_m, 0.0), b.heading(0.0)}, end, {road});
+  b.spawn_on({road}, true);
 }
 
 void build_curve(BlockBuilder& b, Rng& rng) {
@@ -243,6 +260,7 @@ void build_curve(BlockBuilder& b, Rng& rng) {
   const std::string end = b.node("end", end_pos);
   const std::string straight = b.road("straight", arc_end, end, {arc.back(), end_pos}, n, n);
   b.exit({end_pos, h}, end, {arc_road, straight});
+  b.spawn_on({arc_road, straight}, true);
 }
 
 // X (missing_arm < 0) and T (missing_arm 0 right, 1 straight, 2 left).
@@ -276,6 +294,8 @@ void build_intersection(BlockBuilder& b, int missing_arm, bool traffic_light) {
   for (size_t from = 0; from < arms.size(); ++from)
     for (size_t to = 0; to < arms.size(); ++to)
       if (to != from) connect_all_lanes(b, incoming(from), outgoing(to));
+  // traffic only on the inbound lanes of the free arms (never inside the junction)
+  b.draft().respawn_at_free_exits = true;
 }
 
 void build_roundabout(BlockBuilder& b, Rng& rng) {
@@ -336,6 +356,10 @@ void build_roundabout(BlockBuilder& b, Rng& rng) {
     connect_all_lanes(b, ring_before, ring[k]);
     connect_all_lanes(b, ring_before, arm_out[k]);
   }
+  // traffic on the inbound lanes of the free arms and on the ring (MetaDrive: one ring part per
+  // exit; here the four quarter arcs)
+  b.draft().respawn_at_free_exits = true;
+  b.spawn_on({ring[0], ring[1], ring[2], ring[3]}, false);
 }
 
 void build_ramp(BlockBuilder& b, Rng& rng, bool on_ramp) {
@@ -374,6 +398,9 @@ void build_ramp(BlockBuilder& b, Rng& rng, bool on_ramp) {
     con.push_back({ramp, c, 0, 0});
     for (int k = 0; k < n; ++k) con.push_back({a, c, k, k + 1});
     for (int k = 0; k < n; ++k) con.push_back({c, d, k + 1, k});  // the acceleration lane ends
+    // MetaDrive: the on-ramp is a respawn road; the road at the exit socket gets no traffic
+    b.spawn_on({a, c, ramp}, false);
+    b.draft().traffic.respawn_edges.push_back(ramp);
   } else {
     const Vec2 stop = b.local(l2 + ramp_dx, lane_y - ramp_dy);
     const std::string q = b.node("ramp_end", stop);
@@ -383,7 +410,9 @@ void build_ramp(BlockBuilder& b, Rng& rng, bool on_ramp) {
     con.push_back({c, ramp, 0, 0});
     for (int k = 0; k < n; ++k) con.push_back({c, d, k + 1, k});
     b.draft().forbidden.push_back({"-" + d, ramp});  // no left turn from the opposite direction
+    b.spawn_on({a, c, d, ramp}, false);
   }
+  for (const std::string& id : {a, c, d}) b.draft().traffic.inverse_edges.push_back("-" + id);
   b.exit({b.local(l3, 0), b.heading(0)}, end, {a, c, d});
 }
 
@@ -403,6 +432,7 @@ void build_bottleneck(BlockBuilder& b, Rng& rng, int lane_delta) {
                                p.bottleneck_lanes, p.bottleneck_lanes);
   const std::string d = b.road("out", n2, end, {b.local(l2, 0), b.local(l3, 0)}, n, n);
   b.exit({b.local(l3, 0), b.heading(0)}, end, {a, c, d});
+  b.spawn_on({a, c, d}, false);  // not a MetaDrive v2 block: its forward lanes, no inverse traffic
 }
 
 Draft build_block(char type, int index, const BlockExit& socket, int lanes, double width,
@@ -440,6 +470,7 @@ Draft build_first_block(int lanes, double width) {
       b.road("main", spawn_end, end, {{kFirstSpawnLength, 0}, {total, 0}}, lanes, lanes);
   b.exit({{total, 0}, 0.0}, end, {spawn, main});
   b.draft().params.length_m = total;
+  b.draft().traffic.respawn_edges.push_back(main);  // MetaDrive's other_v_spawn_road
   return std::move(b.draft());
 }
 
@@ -634,6 +665,19 @@ GeneratedMap generate(const std::string& letters, int num_random, std::uint64_t 
     blk.entry = i == 0 ? Pose{} : placed[i - 1].draft.exits[p.parent_exit].pose;
     blk.params = p.draft.params;
     blk.exits = p.draft.exits;
+    blk.traffic = p.draft.traffic;
+    blk.traffic.type = p.type;
+    blk.traffic.index = static_cast<int>(i);
+    if (i > 0) blk.traffic.trigger_edge = placed[i - 1].draft.exits[p.parent_exit].edge;
+    if (p.draft.respawn_at_free_exits) {
+      const int used = i + 1 < placed.size() ? placed[i + 1].parent_exit : -1;
+      std::vector<std::string> free_inbound;
+      for (size_t k = 0; k < p.draft.exits.size(); ++k)
+        if (static_cast<int>(k) != used && !p.draft.exits[k].inbound_edge.empty())
+          free_inbound.push_back(p.draft.exits[k].inbound_edge);
+      blk.traffic.respawn_edges.insert(blk.traffic.respawn_edges.end(), free_inbound.begin(), free_inbound.end());
+      blk.traffic.spawn_edges.insert(blk.traffic.spawn_edges.begin(), free_inbound.begin(), free_inbound.end());
+    }
     map.block_string += p.type;
     map.nodes.insert(map.nodes.end(), p.draft.nodes.begin(), p.draft.nodes.end());
     map.roads.insert(map.roads.end(), p.draft.roads.begin(), p.draft.roads.end());
@@ -673,6 +717,12 @@ GeneratedMap generate_map(int num_blocks, std::uint64_t seed, const BlockGenerat
     throw InputError("block generator: num_blocks must be >= 0, got " + std::to_string(num_blocks));
   }
   return generate("", num_blocks, seed, options);
+}
+
+std::vector<BlockTraffic> block_traffic(const GeneratedMap& map) {
+  std::vector<BlockTraffic> out;
+  for (const Block& b : map.blocks) out.push_back(b.traffic);
+  return out;
 }
 
 const Road* find_road(const GeneratedMap& map, const std::string& edge_id) {

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "core/block_traffic.h"
+
 namespace lidarad::networks {
 
 /// A point in the world frame, metres.
@@ -77,6 +79,7 @@ struct BlockExit {
   std::string node;                ///< SUMO node id at the socket
   std::string edge;                ///< forward SUMO edge ending at the socket
   std::vector<std::string> path;   ///< forward edges from the block's entry to this socket, in order
+  std::string inbound_edge;        ///< edge entering the block at this socket ("" for a one-way exit)
 };
 
 /// One placed block.
@@ -87,6 +90,7 @@ struct Block {
   Pose entry;                      ///< entry socket pose (the previous block's exit)
   BlockParameters params;          ///< drawn parameters
   std::vector<BlockExit> exits;    ///< exit sockets (S/C/r/R/y/Y: 1, X/O: 3, T: 2)
+  BlockTraffic traffic;            ///< MetaDrive's traffic lanes of the block (core/block_traffic.h)
 };
 
 /// A SUMO node.
@@ -158,6 +162,9 @@ GeneratedMap generate_map(const std::string& blocks, std::uint64_t seed,
 /// Generates "I" + num_blocks (>= 0) blocks drawn from options.block_probabilities.
 GeneratedMap generate_map(int num_blocks, std::uint64_t seed,
                           const BlockGeneratorOptions& options = {});
+
+/// The traffic lanes of every block of `map`, blocks[0] (I) first.
+std::vector<BlockTraffic> block_traffic(const GeneratedMap& map);
 
 /// The road (forward edge id or "-" + id) of `map` an edge id belongs to; nullptr if none.
 const Road* find_road(const GeneratedMap& map, const std::string& edge_id);
