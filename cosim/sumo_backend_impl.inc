@@ -51,6 +51,7 @@ class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
   int add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed, double length) override;
   void move_vehicle(int handle, const Pose2& pose, double speed, double length) override;
   void remove_vehicle(int handle) override;
+  void set_frozen(int handle, bool frozen) override;
   void add_ego(const std::string& route_id, const std::string& type_id, int lane, double pos, double speed) override;
   bool move_ego(const Pose2& centre, double speed, double length) override;
   bool ego_in_network() const override { return ego_present_; }
@@ -361,6 +362,21 @@ void LIDARAD_BACKEND_CLASS::remove_vehicle(int handle) {
     sumo::Vehicle::remove(kBackgroundPrefix + std::to_string(handle));
   } catch (const std::exception& e) {
     fail("could not remove vehicle bg" + std::to_string(handle), e);
+  }
+}
+
+void LIDARAD_BACKEND_CLASS::set_frozen(int handle, bool frozen) {
+  const std::string id = kBackgroundPrefix + std::to_string(handle);
+  // SUMO's default lane-change mode (LC2013 with every motivation, respecting others)
+  constexpr int kDefaultLaneChangeMode = 1621;
+  try {
+    select();
+    sumo::Vehicle::setSpeed(id, frozen ? 0.0 : -1.0);
+    sumo::Vehicle::setLaneChangeMode(id, frozen ? 0 : kDefaultLaneChangeMode);
+  } catch (const libsumo::FatalTraCIError& e) {
+    fail("SUMO connection lost while (un)freezing " + id, e);
+  } catch (const std::exception&) {
+    // the vehicle has already left the network: nothing to hold
   }
 }
 

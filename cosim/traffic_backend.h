@@ -86,6 +86,9 @@ class TrafficBackend {
   virtual void move_vehicle(int handle, const Pose2& pose, double speed, double length) = 0;
   /// Removes a background vehicle now.
   virtual void remove_vehicle(int handle) = 0;
+  /// Holds background vehicle `handle` at standstill with no lane changes (frozen = true, also
+  /// before its insertion), or hands it back to SUMO's car following and lane changing.
+  virtual void set_frozen(int handle, bool frozen) = 0;
 
   /// Inserts the ego on `route_id` (speed mode 0, lane-change mode 0: SUMO never moves it itself)
   /// and reports the vehicles around it after every step.
