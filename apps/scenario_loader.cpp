@@ -83,7 +83,7 @@ cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec) {
     const auto net = networks::build_net(map, cache);
     cosim::ScenarioSpec per_seed = spec;
     if (per_seed.route_edges.empty() && per_seed.route_from.empty()) per_seed.route_edges = map.route_edges;
-    auto scenario = cosim::Scenario::compile(per_seed, net.net_path);
+    auto scenario = cosim::Scenario::compile(per_seed, net.net_path, networks::block_traffic(map));
     if (compiled->size() > 256) compiled->clear();  // bound the memory of long training runs
     (*compiled)[seed] = scenario;
     return scenario;

@@ -59,7 +59,7 @@ int scenarios_show(const std::string& file, const std::vector<uint64_t>& seeds) 
   const auto spec = load_spec(file, std::nullopt);
   std::printf("%s (%s)\n  %s\n", spec.name.c_str(), spec.file.c_str(), spec.description.c_str());
   std::printf("  traffic density %.2f (%s), horizon %d, %zu evaluation seeds, training seeds [%llu, %llu)\n", spec.density,
-              spec.traffic_mode == cosim::TrafficMode::kRespawn ? "respawn" : "basic", spec.horizon, spec.eval_seeds.size(),
+              cosim::to_string(spec.traffic_mode), spec.horizon, spec.eval_seeds.size(),
               static_cast<unsigned long long>(spec.train_seed_start),
               static_cast<unsigned long long>(spec.train_seed_start + spec.train_seed_count));
   auto provider = make_provider(spec);

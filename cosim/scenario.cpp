@@ -47,6 +47,16 @@ std::string resolve(const std::string& path, const std::string& yaml_file) {
 
 }  // namespace
 
+const char* to_string(TrafficMode mode) {
+  switch (mode) {
+    case TrafficMode::kTrigger: return "trigger";
+    case TrafficMode::kRespawn: return "respawn";
+    case TrafficMode::kBasic: return "basic";
+    case TrafficMode::kHybrid: return "hybrid";
+  }
+  return "?";
+}
+
 void ScenarioSpec::validate() const {
   const std::string where = file.empty() ? "scenario '" + name + "'" : file;
   if (name.empty()) throw InputError(where + ": the scenario needs a 'name'");
@@ -126,7 +136,7 @@ ScenarioSpec load_scenario_spec(const std::string& path) {
     if (ego["initial_speed"]) s.initial_speed = get<double>(ego, "initial_speed", path, "a number (m/s)");
   }
   if (const auto traffic = root["traffic"]) {
-    check_keys(traffic, "traffic", {"density", "mode", "desired_speed_kmh", "replay", "reactive"}, path);
+    check_keys(traffic, "traffic", {"density", "mode", "placement", "need_inverse_traffic", "desired_speed_kmh", "replay", "reactive"}, path);
     if (traffic["density"]) {
       // the paper's density presets by name, or any number in [0, 1]
       const auto text = traffic["density"].IsScalar() ? traffic["density"].as<std::string>() : std::string();
@@ -136,11 +146,23 @@ ScenarioSpec load_scenario_spec(const std::string& path) {
       else s.density = get<double>(traffic, "density", path, "a number in [0, 1] or low (0.10) / medium (0.20) / high (0.30)");
     }
     if (traffic["mode"]) {
-      const auto mode = get<std::string>(traffic, "mode", path, "respawn or basic");
-      if (mode == "respawn") s.traffic_mode = TrafficMode::kRespawn;
+      const auto mode = get<std::string>(traffic, "mode", path, "trigger, respawn, basic or hybrid");
+      if (mode == "trigger") s.traffic_mode = TrafficMode::kTrigger;
+      else if (mode == "respawn") s.traffic_mode = TrafficMode::kRespawn;
       else if (mode == "basic") s.traffic_mode = TrafficMode::kBasic;
-      else throw InputError(at_location(path, line_of(traffic["mode"]), "traffic.mode '" + mode + "' is unknown (expected respawn or basic)"));
+      else if (mode == "hybrid") s.traffic_mode = TrafficMode::kHybrid;
+      else throw InputError(at_location(path, line_of(traffic["mode"]), "traffic.mode '" + mode + "' is unknown (expected trigger, respawn, basic or hybrid)"));
     }
+    if (traffic["placement"]) {
+      const auto v = get<std::string>(traffic, "placement", path, "auto, blocks or sumo_edges");
+      if (v == "auto") s.traffic_placement = TrafficPlacement::kAuto;
+      else if (v == "blocks") s.traffic_placement = TrafficPlacement::kBlocks;
+      else if (v == "sumo_edges") s.traffic_placement = TrafficPlacement::kSumoEdges;
+      else throw InputError(at_location(path, line_of(traffic["placement"]), "traffic.placement '" + v + "' is unknown (expected auto, blocks or sumo_edges)"));
+      if (s.traffic_placement == TrafficPlacement::kBlocks && !s.map.procedural())
+        throw InputError(at_location(path, line_of(traffic["placement"]), "traffic.placement 'blocks' needs a procedural map (map.blocks or map.num_blocks); a net file has no blocks (use auto or sumo_edges)"));
+    }
+    if (traffic["need_inverse_traffic"]) s.need_inverse_traffic = get<bool>(traffic, "need_inverse_traffic", path, "true or false");
     if (traffic["desired_speed_kmh"]) s.desired_speed_kmh = get<double>(traffic, "desired_speed_kmh", path, "a number (km/h)");
     if (traffic["replay"]) s.replay_file = resolve(get<std::string>(traffic, "replay", path, "a path"), path);
     if (traffic["reactive"]) s.reactive = get<bool>(traffic, "reactive", path, "true or false");
@@ -184,7 +206,8 @@ ScenarioSpec load_scenario_spec(const std::string& path) {
   return s;
 }
 
-std::shared_ptr<const Scenario> Scenario::compile(const ScenarioSpec& spec, const std::string& net_file) {
+std::shared_ptr<const Scenario> Scenario::compile(const ScenarioSpec& spec, const std::string& net_file,
+                                                  const std::vector<BlockTraffic>& blocks) {
   spec.validate();
   auto sc = std::make_shared<Scenario>();
   sc->spec = spec;
@@ -241,6 +264,34 @@ std::shared_ptr<const Scenario> Scenario::compile(const ScenarioSpec& spec, cons
     for (int sink : map.sink_edges()) {
       auto r = map.shortest_route(static_cast<int>(e), sink);
       if (!r.empty()) sc->traffic_routes.push_back(r);
+    }
+  }
+  // traffic placement: MetaDrive's blocks where the generator gave them
+  sc->traffic_placement = spec.traffic_placement == TrafficPlacement::kAuto
+                              ? (blocks.empty() ? TrafficPlacement::kSumoEdges : TrafficPlacement::kBlocks)
+                              : spec.traffic_placement;
+  if (sc->traffic_placement == TrafficPlacement::kBlocks) {
+    if (blocks.empty())
+      throw InputError(where + ": traffic.placement 'blocks' needs the block generator's blocks (a procedural map)");
+    auto lanes_of = [&](const std::vector<std::string>& ids, std::vector<int>* out) {
+      for (const auto& id : ids) {
+        const int e = map.find_edge(id);
+        if (e < 0) throw InputError(where + ": block traffic edge '" + id + "' is not an edge of " + net_file);
+        out->insert(out->end(), map.edge(e).lanes.begin(), map.edge(e).lanes.end());
+      }
+    };
+    for (const auto& b : blocks) {
+      TrafficBlockLanes t;
+      t.type = b.type;
+      t.index = b.index;
+      if (!b.trigger_edge.empty()) {
+        t.trigger_edge = map.find_edge(b.trigger_edge);
+        if (t.trigger_edge < 0) throw InputError(where + ": block trigger edge '" + b.trigger_edge + "' is not an edge of " + net_file);
+      }
+      lanes_of(b.spawn_edges, &t.spawn_lanes);
+      lanes_of(b.respawn_edges, &t.respawn_lanes);
+      lanes_of(b.inverse_edges, &t.inverse_lanes);
+      sc->traffic_blocks.push_back(std::move(t));
     }
   }
   // MetaDrive's traffic mix (S 0.2, M 0.3, L 0.3, XL 0.2) with its car sizes

@@ -9,16 +9,29 @@
 #include <string>
 #include <vector>
 
+#include "core/block_traffic.h"
 #include "cosim/road_map.h"
 #include "cosim/track_log.h"
 #include "cosim/traffic_backend.h"
 
 namespace lidarad::cosim {
 
-/// How background traffic is maintained during an episode.
+/// How background traffic is maintained during an episode (MetaDrive's traffic_mode).
 enum class TrafficMode {
-  kRespawn,  ///< vehicles that leave the network are replaced at its entries (density kept steady)
-  kBasic,    ///< spawned once at reset, never replaced
+  kTrigger,  ///< MetaDrive's default: a block's cars wait, frozen, until the ego enters the block's entry road; never replaced
+  kRespawn,  ///< vehicles that leave are replaced on a random respawn lane (density kept steady)
+  kBasic,    ///< spawned once at reset (like respawn), never replaced
+  kHybrid,   ///< trigger-style creation, and vehicles that leave are replaced as in respawn
+};
+
+/// "trigger", "respawn", "basic" or "hybrid" (the scenario file's spelling).
+const char* to_string(TrafficMode mode);
+
+/// Where background traffic is placed.
+enum class TrafficPlacement {
+  kAuto,       ///< kBlocks on procedural maps, kSumoEdges on net files
+  kBlocks,     ///< MetaDrive's traffic manager: per-block spawn lanes and respawn lanes (procedural maps only)
+  kSumoEdges,  ///< lidarad before issue 11: every normal edge, 10 m slots, respawns at network entries
 };
 
 /// When an episode counts as a success.
@@ -67,7 +80,9 @@ struct ScenarioSpec {
   double spawn_position = 5.0;  ///< m from the start of the first route edge
   double initial_speed = 0.0;   ///< m/s
   double density = 0.1;         ///< MetaDrive traffic density in [0, 1]
-  TrafficMode traffic_mode = TrafficMode::kRespawn;
+  TrafficMode traffic_mode = TrafficMode::kTrigger;
+  TrafficPlacement traffic_placement = TrafficPlacement::kAuto;
+  bool need_inverse_traffic = false;  ///< blocks placement: opposite lanes of S, C, r, R get traffic too
   double desired_speed_kmh = 30.0;  ///< background vehicles' IDM target speed (MetaDrive: 30 km/h)
   std::string replay_file;      ///< tracks JSON for log replay ("" = none)
   bool reactive = false;        ///< replay: hand log vehicles to SUMO's IDM
@@ -95,6 +110,16 @@ struct TrafficVehicleClass {
   double probability = 0.25;
 };
 
+/// One block's traffic lanes resolved on the net (road-map lane indices; every lane of each edge).
+struct TrafficBlockLanes {
+  char type = 'I';
+  int index = 0;                  ///< block position, 0 = I
+  int trigger_edge = -1;          ///< road-map edge whose entry by the ego wakes the block (-1: none)
+  std::vector<int> spawn_lanes;   ///< trigger/hybrid candidates
+  std::vector<int> respawn_lanes; ///< respawn/basic candidates, respawn entries
+  std::vector<int> inverse_lanes; ///< need_inverse_traffic candidates
+};
+
 /// The compiled scenario for one net: immutable, shared by every env that runs it.
 struct Scenario {
   ScenarioSpec spec;
@@ -103,6 +128,9 @@ struct Scenario {
   std::vector<std::vector<int>> routes;      ///< candidate ego routes (edge indices); reset picks one
   std::vector<std::vector<int>> traffic_routes;  ///< routes for background vehicles (entry -> exit)
   std::vector<TrafficVehicleClass> vehicle_classes;  ///< background vehicle mix
+  /// Resolved traffic placement (never kAuto) and, for kBlocks, the blocks' lanes (blocks[0] = I).
+  TrafficPlacement traffic_placement = TrafficPlacement::kSumoEdges;
+  std::vector<TrafficBlockLanes> traffic_blocks;
   VehicleTypeSpec ego_type;                  ///< the ego's SUMO type (size of the ODE car)
   std::shared_ptr<const TrackLog> log;       ///< logged tracks to replay (null = none)
   /// The logged ego (SDC) path for replay scenarios: the reference of route completion and of
@@ -110,9 +138,11 @@ struct Scenario {
   std::vector<Eigen::Vector2d> reference_path;
   std::vector<double> reference_cum_s;
 
-  /// Compiles `spec` on `net_file` (a SUMO net; for procedural specs the generated one).
-  /// Throws InputError when a route edge is unknown or the route does not connect.
-  static std::shared_ptr<const Scenario> compile(const ScenarioSpec& spec, const std::string& net_file);
+  /// Compiles `spec` on `net_file` (a SUMO net; for procedural specs the generated one, with the
+  /// generator's `blocks`). Throws InputError when a route edge is unknown, the route does not
+  /// connect, a block edge is not in the net, or traffic.placement is `blocks` without blocks.
+  static std::shared_ptr<const Scenario> compile(const ScenarioSpec& spec, const std::string& net_file,
+                                                 const std::vector<BlockTraffic>& blocks = {});
 };
 
 /// Gives the compiled scenario for an episode seed (procedural maps differ per seed).

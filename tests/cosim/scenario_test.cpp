@@ -76,6 +76,23 @@ TEST(Scenario, DensityPresetsByName) {
   EXPECT_NE(error_of(bad).find("low (0.10) / medium (0.20) / high (0.30)"), std::string::npos) << error_of(bad);
 }
 
+TEST(Scenario, TrafficModeAndPlacementKeys) {
+  const std::string head = "name: x\nmap:\n  net: " + testing::net_path("straight") + "\ntraffic:\n";
+  const auto ok = load_scenario_spec(write_yaml("traffic_ok", head + "  mode: hybrid\n  placement: sumo_edges\n  need_inverse_traffic: true\n"));
+  EXPECT_EQ(ok.traffic_mode, TrafficMode::kHybrid);
+  EXPECT_EQ(ok.traffic_placement, TrafficPlacement::kSumoEdges);
+  EXPECT_TRUE(ok.need_inverse_traffic);
+  EXPECT_EQ(load_scenario_spec(write_yaml("traffic_default", head + "  density: 0.1\n")).traffic_mode, TrafficMode::kTrigger);
+  const auto mode = error_of(write_yaml("traffic_mode", head + "  mode: steady\n"));
+  EXPECT_NE(mode.find("traffic_mode.yaml:5:"), std::string::npos) << mode;
+  EXPECT_NE(mode.find("expected trigger, respawn, basic or hybrid"), std::string::npos) << mode;
+  const auto placement = error_of(write_yaml("traffic_placement", head + "  placement: lanes\n"));
+  EXPECT_NE(placement.find("traffic_placement.yaml:5:"), std::string::npos) << placement;
+  EXPECT_NE(placement.find("expected auto, blocks or sumo_edges"), std::string::npos) << placement;
+  const auto blocks = error_of(write_yaml("traffic_blocks", head + "  placement: blocks\n"));
+  EXPECT_NE(blocks.find("needs a procedural map"), std::string::npos) << blocks;
+}
+
 TEST(Scenario, WrongTypeNamesTheKey) {
   const auto file = write_yaml("type", "name: x\nmap:\n  net: " + testing::net_path("straight") + "\ntask:\n  horizon: soon\n");
   const auto msg = error_of(file);
