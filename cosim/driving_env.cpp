@@ -20,7 +20,6 @@ constexpr double kMaxCurveRadius = 60.0;   // m, max of BlockParameterSpace.CURV
 constexpr double kMaxCurveAngle = 135.0;   // deg
 constexpr double kLateralScale = 4.5;      // m, ego[8] normalisation
 constexpr double kSuccessBand = 5.0;       // m, arrive_dest longitudinal band
-constexpr double kSlotSpacing = 10.0;      // m, VEHICLE_GAP
 constexpr double kMinDrivenForSuccess = 2.0;  // m the ego must have moved before a success counts
 
 inline float clip01(double v) { return static_cast<float>(std::clamp(v, 0.0, 1.0)); }
@@ -31,7 +30,8 @@ DrivingEnv::DrivingEnv(ScenarioProvider scenarios, const EnvOptions& options)
     : provider_(std::move(scenarios)),
       options_(options),
       spec_(ObservationSpec::metadrive(options.lidar.num_beams)),
-      lidar_(options.lidar) {
+      lidar_(options.lidar),
+      spawner_(options.traffic) {
   if (!provider_) throw InputError("DrivingEnv: no scenario provider");
   if (options_.physics_substeps < 1) throw InputError("DrivingEnv: physics_substeps must be >= 1");
   if (options_.context_radius < options_.lidar.range)
@@ -42,30 +42,12 @@ DrivingEnv::DrivingEnv(ScenarioProvider scenarios, const EnvOptions& options)
 
 DrivingEnv::~DrivingEnv() = default;
 
-std::string DrivingEnv::traffic_route_id(int route_index) {
-  const std::string id = "r" + std::to_string(route_index);
-  if (routes_in_sumo_.insert(route_index).second) {
-    std::vector<std::string> edges;
-    for (int e : scenario_->traffic_routes[static_cast<size_t>(route_index)]) edges.push_back(scenario_->map->edge(e).id);
-    backend_->add_route(id, edges);
-  }
-  return id;
-}
-
 std::vector<float> DrivingEnv::reset(uint64_t seed) {
   auto next = provider_(seed);
   if (!next) throw InputError("DrivingEnv: the scenario provider returned no scenario for seed " + std::to_string(seed));
   if (next != scenario_) {
     scenario_ = std::move(next);
-    const auto& map = *scenario_->map;
-    routes_from_edge_.assign(map.edges().size(), {});
-    entry_routes_.clear();
-    const auto sources = map.source_edges();
-    for (size_t r = 0; r < scenario_->traffic_routes.size(); ++r) {
-      const int first = scenario_->traffic_routes[r].front();
-      routes_from_edge_[static_cast<size_t>(first)].push_back(static_cast<int>(r));
-      if (std::find(sources.begin(), sources.end(), first) != sources.end()) entry_routes_.push_back(static_cast<int>(r));
-    }
+    spawner_.set_scenario(scenario_);
   }
   const Scenario& sc = *scenario_;
   seed_ = seed;
@@ -83,7 +65,6 @@ std::vector<float> DrivingEnv::reset(uint64_t seed) {
   so.sumo_binary = options_.sumo_binary;
   so.context_radius = options_.context_radius;
   backend_->start(so);
-  routes_in_sumo_.clear();
   for (const auto& c : sc.vehicle_classes) backend_->add_vehicle_type(c.type);
   backend_->add_vehicle_type(sc.ego_type);
 
@@ -120,19 +101,13 @@ std::vector<float> DrivingEnv::reset(uint64_t seed) {
   backend_->add_ego("ego_route", sc.ego_type.id, lane_index,
                     std::min(sc.spec.spawn_position + 0.5 * params.chassis_length, sc.map->edge_length(route_edges.front())),
                     sc.spec.initial_speed);
-  insert_initial_traffic();
-  replay_handle_.clear();
-  replay_skip_.clear();
-  kinematic_.clear();
-  replay_frame_ = 0;
+  spawner_.reset(*backend_, rng_, ego_->pose(), route_edges.front());
   // two SUMO steps: the first inserts everybody, the second reports the ego's surroundings
   backend_->step();
   backend_->move_ego(ego_->pose(), ego_->forward_speed(), params.chassis_length);
   if (sc.log) {
-    replay_handle_.assign(sc.log->tracks.size(), -1);
-    replay_skip_.assign(sc.log->tracks.size(), 0);
-    replay_type_added_.assign(sc.log->tracks.size(), 0);
-    update_replay(0);
+    replay_.reset(scenario_);
+    replay_.update(*backend_, 0, ego_->pose());
   }
   backend_->step();
 
@@ -160,75 +135,12 @@ void DrivingEnv::teleport_ego(const Pose2& pose, double speed) {
 void DrivingEnv::step_traffic_only() {
   if (backend_->ego_in_network()) backend_->remove_ego();
   backend_->step();
-  respawn_traffic(backend_->arrived_last_step());
+  spawner_.replace(*backend_, rng_, backend_->arrived_last_step());
 }
 
-const std::string& DrivingEnv::draw_vehicle_type() {
-  const auto& classes = scenario_->vehicle_classes;
-  double u = std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
-  size_t c = 0;
-  while (c + 1 < classes.size() && u > classes[c].probability) u -= classes[c++].probability;
-  return classes[c].type.id;
-}
-
-void DrivingEnv::insert_initial_traffic() {
-  const Scenario& sc = *scenario_;
-  const auto& map = *sc.map;
-  if (sc.spec.density < 0.01) return;  // MetaDrive: below 0.01 means no traffic
-  const Eigen::Vector2d spawn_point(ego_->pose().x, ego_->pose().y);
-  const Eigen::Vector2d spawn_dir(std::cos(ego_->pose().heading), std::sin(ego_->pose().heading));
-  for (size_t e = 0; e < map.edges().size(); ++e) {
-    const Edge& edge = map.edges()[e];
-    if (edge.internal || routes_from_edge_[e].empty()) continue;
-    // candidate slots every 10 m on every lane of the edge
-    struct Slot {
-      int lane_index;
-      double front;
-    };
-    std::vector<Slot> slots;
-    int total = 0;
-    for (size_t li = 0; li < edge.lanes.size(); ++li) {
-      const double len = map.lane(edge.lanes[li]).length;
-      const int n = static_cast<int>(std::floor(len / kSlotSpacing));
-      total += n;
-      for (int k = 0; k < n; ++k) {
-        const double front = kSlotSpacing * k + 0.5 * kSlotSpacing + 3.0;
-        if (front > len) continue;
-        // MetaDrive leaves the first block empty: no car within the clearance of the ego's spawn
-        const Eigen::Vector2d at = map.point_at(edge.lanes[li], front - 2.5);
-        const Eigen::Vector2d rel = at - spawn_point;
-        const double along = rel.dot(spawn_dir);
-        if (along > -options_.spawn_clearance_behind && along < options_.spawn_clearance_ahead && std::abs(rel.dot(Eigen::Vector2d(-spawn_dir.y(), spawn_dir.x()))) < 12.0)
-          continue;
-        slots.push_back({static_cast<int>(li), front});
-      }
-    }
-    const int count = std::min<int>(static_cast<int>(slots.size()), static_cast<int>(std::floor(total * sc.spec.density)));
-    std::shuffle(slots.begin(), slots.end(), rng_);
-    for (int k = 0; k < count; ++k) {
-      const auto& routes = routes_from_edge_[e];
-      const int r = routes[std::uniform_int_distribution<size_t>(0, routes.size() - 1)(rng_)];
-      backend_->add_vehicle(traffic_route_id(r), draw_vehicle_type(), slots[static_cast<size_t>(k)].lane_index,
-                            slots[static_cast<size_t>(k)].front, -1.0);
-    }
-  }
-}
-
-void DrivingEnv::respawn_traffic(int count) {
-  const Scenario& sc = *scenario_;
-  if (sc.spec.traffic_mode != TrafficMode::kRespawn || entry_routes_.empty() || sc.spec.density < 0.01) return;
-  // never behind the ego on its own spawn road (MetaDrive keeps the first block free)
-  std::vector<int> entries;
-  for (int r : entry_routes_)
-    if (sc.traffic_routes[static_cast<size_t>(r)].front() != route_.edges().front()) entries.push_back(r);
-  if (entries.empty()) return;
-  for (int k = 0; k < count; ++k) {
-    const int r = entries[std::uniform_int_distribution<size_t>(0, entries.size() - 1)(rng_)];
-    const std::string& type = draw_vehicle_type();
-    const int lanes = static_cast<int>(sc.map->edge(sc.traffic_routes[static_cast<size_t>(r)].front()).lanes.size());
-    backend_->add_vehicle(traffic_route_id(r), type,
-                          std::uniform_int_distribution<int>(0, lanes - 1)(rng_), -1.0, -1.0);
-  }
+int DrivingEnv::ego_edge() const {
+  const int lane = route_.current_lane();
+  return lane >= 0 ? scenario_->map->lane(lane).edge : -1;
 }
 
 StepResult DrivingEnv::step(const Action& action) {
@@ -257,9 +169,10 @@ StepResult DrivingEnv::step(const Action& action) {
   // SUMO: the ego is placed first, so the traffic reacts to where it is now
   const Pose2 pose = ego_->pose();
   backend_->move_ego(pose, std::max(0.0, ego_->forward_speed()), ego_->params().chassis_length);
-  if (scenario_->log) update_replay(steps_);
+  if (scenario_->log) replay_.update(*backend_, steps_, pose);
+  spawner_.wake(*backend_, ego_edge());
   backend_->step();
-  respawn_traffic(backend_->arrived_last_step());
+  spawner_.replace(*backend_, rng_, backend_->arrived_last_step());
   const auto t2 = Clock::now();
 
   // localisation and dense reward (both positions on the same reference lane)
@@ -378,10 +291,8 @@ void DrivingEnv::observe(std::vector<float>* obs) {
   state_.ego_speed = ego_->forward_speed();
   state_.ego_box = ego_->footprint();
   if (scenario_->log) {
-    state_.vehicles.clear();
-    for (const auto& v : backend_->nearby_vehicles())
-      if (!kinematic_.count(v.handle)) state_.vehicles.push_back(v);
-    append_log_vehicles(&state_.vehicles);
+    replay_.vehicles(backend_->nearby_vehicles(), Eigen::Vector2d(state_.ego_pose.x, state_.ego_pose.y),
+                     options_.context_radius, &state_.vehicles);
   } else {
     state_.vehicles = backend_->nearby_vehicles();
   }
@@ -440,119 +351,6 @@ double DrivingEnv::reference_completion(const Eigen::Vector2d& p) const {
   const double total = sc.reference_cum_s.back();
   if (total < 2.0) return 1.0;  // ScenarioEnv: a reference shorter than 2 m is complete
   return project_polyline(sc.reference_path, sc.reference_cum_s, p).s / total;
-}
-
-void DrivingEnv::update_replay(int frame) {
-  const Scenario& sc = *scenario_;
-  const TrackLog& log = *sc.log;
-  replay_frame_ = frame;
-  const Pose2 ego = ego_->pose();
-  const Eigen::Vector2d ego_fwd(std::cos(ego.heading), std::sin(ego.heading));
-  const Eigen::Vector2d ego_left(-ego_fwd.y(), ego_fwd.x());
-  for (size_t i = 0; i < log.tracks.size(); ++i) {
-    const Track& t = log.tracks[i];
-    if (t.id == log.sdc_id || replay_skip_[i]) continue;
-    const bool valid = frame < log.num_steps && t.valid[static_cast<size_t>(frame)] && t.length > 0.0;
-    if (!valid) {
-      if (replay_handle_[i] >= 0) {
-        backend_->remove_vehicle(replay_handle_[i]);
-        kinematic_.erase(replay_handle_[i]);
-        replay_handle_[i] = -1;
-      }
-      continue;
-    }
-    const size_t k = static_cast<size_t>(frame);
-    const Pose2 pose{t.x[k], t.y[k], t.heading[k]};
-    const double speed = std::hypot(t.vx[k], t.vy[k]);
-    if (replay_handle_[i] < 0) {
-      const Eigen::Vector2d rel = Eigen::Vector2d(pose.x, pose.y) - Eigen::Vector2d(ego.x, ego.y);
-      const double fwd = rel.dot(ego_fwd), side = rel.dot(ego_left);
-      // ScenarioEnv skips cars that overlap the ego where they appear
-      if (std::abs(fwd) < 8.0 && std::abs(side) < 2.0 && frame <= 1) {
-        replay_skip_[i] = 1;
-        continue;
-      }
-      if (sc.spec.reactive && frame <= 1 && fwd < -1.0 && std::abs(side) < 15.0 &&
-          std::abs(wrap_angle(pose.heading - ego.heading)) < M_PI / 2) {
-        // reactive traffic: a moving car behind the ego is handed to SUMO's IDM on the lane it is on
-        double path = 0.0, mx = 0.0, my = 0.0, m2 = 0.0;
-        int n = 0, last = -1;
-        for (size_t j = 0; j < t.valid.size(); ++j) {
-          if (!t.valid[j]) continue;
-          if (last >= 0) path += std::hypot(t.x[j] - t.x[static_cast<size_t>(last)], t.y[j] - t.y[static_cast<size_t>(last)]);
-          mx += t.x[j];
-          my += t.y[j];
-          m2 += t.x[j] * t.x[j] + t.y[j] * t.y[j];
-          ++n;
-          last = static_cast<int>(j);
-        }
-        const double var = n > 0 ? m2 / n - (mx / n) * (mx / n) - (my / n) * (my / n) : 0.0;
-        sc.map->lanes_at(Eigen::Vector2d(pose.x, pose.y), &scratch_lanes_);
-        if (path > 5.0 && var > 9.0 && !scratch_lanes_.empty() && last >= 0) {
-          const int lane = scratch_lanes_.front();
-          const int from = sc.map->lane(lane).edge;
-          std::vector<int> end_lanes;
-          sc.map->lanes_at(Eigen::Vector2d(t.x[static_cast<size_t>(last)], t.y[static_cast<size_t>(last)]), &end_lanes);
-          std::vector<int> route = {from};
-          if (!end_lanes.empty()) {
-            auto r = sc.map->shortest_route(from, sc.map->lane(end_lanes.front()).edge);
-            if (!r.empty()) route = r;
-          }
-          if (!sc.map->edge(from).internal) {
-            std::vector<std::string> ids;
-            for (int e : route) ids.push_back(sc.map->edge(e).id);
-            const std::string rid = "log_route_" + std::to_string(i);
-            backend_->add_route(rid, ids);
-            const std::string type = "log_" + std::to_string(i);
-            VehicleTypeSpec vt;
-            vt.id = type;
-            vt.length = t.length;
-            vt.width = std::max(0.1, t.width);
-            vt.max_speed = 40.0 / 3.6;  // ScenarioEnv's TrajectoryIDMPolicy target speed
-            backend_->add_vehicle_type(vt);
-            const double s = sc.map->project(lane, Eigen::Vector2d(pose.x, pose.y)).s;
-            backend_->add_vehicle(rid, type, sc.map->lane(lane).index,
-                                  std::min(sc.map->lane(lane).length, std::max(0.0, s + 0.5 * t.length)), speed);
-            replay_skip_[i] = 1;  // SUMO drives it from here on
-            continue;
-          }
-        }
-      }
-      VehicleTypeSpec vt;
-      vt.id = "log_" + std::to_string(i);
-      vt.length = t.length;
-      vt.width = std::max(0.1, t.width);
-      vt.max_speed = 70.0;
-      if (!replay_type_added_[i]) backend_->add_vehicle_type(vt);
-      replay_type_added_[i] = 1;
-      replay_handle_[i] = backend_->add_kinematic_vehicle(vt.id, pose, speed, t.length);
-      kinematic_.insert(replay_handle_[i]);
-    } else {
-      backend_->move_vehicle(replay_handle_[i], pose, speed, t.length);
-    }
-  }
-}
-
-void DrivingEnv::append_log_vehicles(std::vector<TrafficVehicle>* out) const {
-  // the sensors see the log exactly (SUMO's copies only make SUMO's own traffic react to them)
-  const TrackLog& log = *scenario_->log;
-  const int frame = replay_frame_;
-  if (frame >= log.num_steps) return;
-  const Eigen::Vector2d c(state_.ego_pose.x, state_.ego_pose.y);
-  for (size_t i = 0; i < log.tracks.size(); ++i) {
-    if (replay_handle_[i] < 0) continue;
-    const Track& t = log.tracks[i];
-    const size_t k = static_cast<size_t>(frame);
-    TrafficVehicle v;
-    v.handle = replay_handle_[i];
-    v.box.center = Eigen::Vector2d(t.x[k], t.y[k]);
-    v.box.heading = t.heading[k];
-    v.box.length = t.length;
-    v.box.width = t.width;
-    v.speed = std::hypot(t.vx[k], t.vy[k]);
-    if ((v.box.center - c).norm() <= options_.context_radius) out->push_back(v);
-  }
-  std::sort(out->begin(), out->end(), [](const TrafficVehicle& a, const TrafficVehicle& b) { return a.handle < b.handle; });
 }
 
 uint64_t hash_observation(const std::vector<float>& obs) {

@@ -6,7 +6,6 @@
 #include <memory>
 #include <random>
 #include <string>
-#include <unordered_set>
 #include <vector>
 
 #include "core/action.h"
@@ -14,9 +13,11 @@
 #include "cosim/ego_vehicle.h"
 #include "cosim/episode_metrics.h"
 #include "cosim/lidar.h"
+#include "cosim/log_replay.h"
 #include "cosim/route_tracker.h"
 #include "cosim/scenario.h"
 #include "cosim/traffic_backend.h"
+#include "cosim/traffic_spawner.h"
 
 namespace lidarad::cosim {
 
@@ -31,8 +32,7 @@ struct EnvOptions {
   int physics_substeps = 5;      ///< ODE substeps of EgoVehicleParams::substep_dt per env step
   double context_radius = 80.0;  ///< m, vehicles reported around the ego (>= LiDAR range + 10)
   bool sample_ego_parameters = true;  ///< draw engine/brake forces per episode (MetaDrive)
-  double spawn_clearance_behind = 10.0;  ///< m, no traffic slot this far behind the ego at reset
-  double spawn_clearance_ahead = 45.0;   ///< m, ... nor this far ahead (MetaDrive: the 50 m first block)
+  TrafficSpawnerOptions traffic;  ///< slot spacing 10 m; ego clearance of the sumo_edges placement
 };
 
 /// Everything the task reports about a step besides observation, reward and flags.
@@ -100,9 +100,11 @@ class DrivingEnv {
   const EnvState& state() const { return state_; }
   const EgoVehicle& ego() const { return *ego_; }
   TrafficBackend& traffic() { return *backend_; }
+  /// The background traffic's placement and trigger state of the current episode.
+  const TrafficSpawner& spawner() const { return spawner_; }
   const EnvOptions& options() const { return options_; }
   /// Replay scenarios: the log frame shown at the last step.
-  int replay_frame() const { return replay_frame_; }
+  int replay_frame() const { return replay_.frame(); }
   /// Episodes cut short because the ego's physics state became non-finite (counted, logged).
   int physics_errors() const { return physics_errors_; }
   /// Time spent per part of step(), summed over all steps so far.
@@ -118,15 +120,9 @@ class DrivingEnv {
 
  private:
   void observe(std::vector<float>* obs);
-  void insert_initial_traffic();
-  void respawn_traffic(int count);
-  // a background vehicle class drawn with the scenario's probabilities
-  const std::string& draw_vehicle_type();
-  std::string traffic_route_id(int route_index);
   void evaluate_termination(StepInfo* info);
-  // log replay: place frame `frame` of every logged track (kinematic or handed to SUMO)
-  void update_replay(int frame);
-  void append_log_vehicles(std::vector<TrafficVehicle>* out) const;
+  // the road-map edge the ego was localised on at the last step (-1: none)
+  int ego_edge() const;
   double reference_completion(const Eigen::Vector2d& p) const;
 
   ScenarioProvider provider_;
@@ -147,17 +143,10 @@ class DrivingEnv {
   double driven_ = 0.0;       // m the ego's centre moved since reset (teleports included)
   int physics_errors_ = 0;
   StepProfile profile_;
-  std::unordered_set<int> routes_in_sumo_;
-  std::vector<std::vector<int>> routes_from_edge_;  // edge -> traffic route indices
-  std::vector<int> entry_routes_;                    // traffic routes starting at network entries
+  TrafficSpawner spawner_;
+  LogReplay replay_;
   std::vector<OrientedBox> boxes_;                   // scratch: nearby vehicle boxes
   std::vector<int> scratch_lanes_;
-  // replay state, per track of the scenario's log
-  std::vector<int> replay_handle_;      // SUMO handle of a kinematic copy (-1 = none)
-  std::vector<char> replay_skip_;       // overlapped the ego at spawn, or handed to SUMO
-  std::vector<char> replay_type_added_; // the track's SUMO vehicle type exists
-  std::unordered_set<int> kinematic_;   // SUMO handles that mirror log tracks
-  int replay_frame_ = 0;
 };
 
 /// FNV-1a hash of an observation's bytes (determinism checks).
