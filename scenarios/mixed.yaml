@@ -12,7 +12,7 @@ ego:
   spawn_position: 5.0
 traffic:
   density: 0.2
-  mode: respawn
+  mode: trigger
 task:
   horizon: 1000
 seeds:
