@@ -9,6 +9,7 @@
 #
 #   bench/learning_ladder.sh L0 [learner ...]        default learners: sac ppo dreamerv3 r2dreamer lidar-ad
 #   SEEDS="1 2" JOBS=2 STEPS=N EVAL_EVERY=N OUT=runs/ladder bench/learning_ladder.sh L1 lidar-ad
+#   LIDARAD=path/to/lidarad SCENARIO_DIR=dir CONFIG_DIR=dir   another binary, scenario or recipe folder
 # JOBS runs go side by side, one thread each (2 on a 2-core machine).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,6 +21,8 @@ seeds=${SEEDS:-1 2}
 jobs=${JOBS:-2}
 out=${OUT:-runs/ladder}
 bin=${LIDARAD:-build/apps/lidarad}
+scenario_dir=${SCENARIO_DIR:-scenarios}
+config_dir=${CONFIG_DIR:-configs/cpu}
 case "$rung" in
   L0) scenarios="straight"; density=0.0; steps=60000 ;;
   L1) scenarios="roundabout t_intersection"; density=0.1; steps=150000 ;;
@@ -30,7 +33,7 @@ esac
 commands=()
 for sc in $scenarios; do
   for a in $learners; do
-    cfg=configs/cpu/$a.yaml
+    cfg=$config_dir/$a.yaml
     [ -f "$cfg" ] || { echo "learning_ladder: no recipe $cfg" >&2; exit 2; }
     n=${STEPS:-$steps}
     [ "$a" = ppo ] && [ "$rung" = L0 ] && [ -z "${STEPS:-}" ] && n=300000
@@ -40,7 +43,7 @@ for sc in $scenarios; do
       if [ -d "$dir/checkpoints" ]; then
         cmd="$bin --threads 1 train --resume $dir --steps $n"
       else
-        cmd="$bin --threads 1 train --agent $a --config $cfg --scenario scenarios/$sc.yaml --density $density --steps $n --seed $s --eval-every $every --eval-episodes 20 --log-every 2000 --out $dir"
+        cmd="$bin --threads 1 train --agent $a --config $cfg --scenario $scenario_dir/$sc.yaml --density $density --steps $n --seed $s --eval-every $every --eval-episodes 20 --log-every 2000 --out $dir"
       fi
       mkdir -p "$(dirname "$dir")"
       commands+=("$cmd > $dir.log 2>&1 || echo 'learning_ladder: run failed: $dir (see $dir.log)' >&2")
@@ -48,5 +51,5 @@ for sc in $scenarios; do
   done
 done
 echo "learning_ladder: $rung, ${#commands[@]} runs, $jobs side by side, logs beside the run directories under $out/$rung"
-printf '%s\n' "${commands[@]}" | xargs -P "$jobs" -I{} bash -c {}
+printf '%s\n' "${commands[@]}" | xargs -d '\n' -P "$jobs" -I{} bash -c {}
 /usr/bin/python3 bench/ladder_table.py "$out/$rung"
