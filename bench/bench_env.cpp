@@ -3,6 +3,9 @@
 // LiDAR, localisation, reward), and their ratio. Reset time is excluded from every rate (as in
 // MetaDrive's profile script); resets are timed separately.
 //   bench_env [--scenario FILE] [--density D] [--steps N] [--repeats R] [--backend libsumo|traci]
+//   bench_env --traffic-counts N [--scenario FILE] [--density D]
+//       instead: the background cars placed at reset on seeds 0..N-1, per seed and block, against
+//       MetaDrive's formula (placement `blocks`), and the mean
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -56,6 +59,27 @@ double run_sumo_only(cosim::DrivingEnv& env, long steps, uint64_t seed) {
   return steps / std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+int traffic_counts(cosim::DrivingEnv& env, int seeds) {
+  double placed_sum = 0.0, formula_sum = 0.0;
+  std::printf("seed  blocks  cars at reset  MetaDrive formula  per block (cars/formula)\n");
+  for (int s = 0; s < seeds; ++s) {
+    env.reset(static_cast<uint64_t>(s));
+    const auto& sc = env.scenario();
+    std::string blocks, per_block;
+    for (const auto& b : sc.traffic_blocks) blocks += b.type;
+    for (const auto& b : env.spawner().blocks())
+      per_block += " " + std::string(1, sc.traffic_blocks[static_cast<size_t>(b.block)].type) + " " +
+                   std::to_string(b.handles.size()) + "/" + std::to_string(b.metadrive_count);
+    const int placed = env.traffic().background_count();
+    const int formula = env.spawner().metadrive_count();
+    std::printf("%4d  %-6s  %13d  %17d %s\n", s, blocks.empty() ? "-" : blocks.c_str(), placed, formula, per_block.c_str());
+    placed_sum += placed;
+    formula_sum += formula;
+  }
+  std::printf("mean  %21.1f  %17.1f\n", placed_sum / seeds, formula_sum / seeds);
+  return 0;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -70,6 +94,7 @@ int main(int argc, char** argv) {
   long steps = 5000;
   int repeats = 5;
   std::string backend = "libsumo";
+  int count_seeds = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     if (k == "--scenario") scenario = argv[i + 1];
@@ -77,6 +102,7 @@ int main(int argc, char** argv) {
     else if (k == "--steps") steps = std::stol(argv[i + 1]);
     else if (k == "--repeats") repeats = std::stoi(argv[i + 1]);
     else if (k == "--backend") backend = argv[i + 1];
+    else if (k == "--traffic-counts") count_seeds = std::stoi(argv[i + 1]);
     else {
       std::fprintf(stderr, "unknown option %s\n", argv[i]);
       return 2;
@@ -86,6 +112,7 @@ int main(int argc, char** argv) {
   cosim::EnvOptions o;
   o.backend = cosim::parse_backend_kind(backend);
   cosim::DrivingEnv env(apps::make_provider(spec), o);
+  if (count_seeds > 0) return traffic_counts(env, count_seeds);
   std::vector<double> idm, rnd, sumo, idm_reset, ratio_idm, ratio_rnd;
   for (int r = 0; r < repeats; ++r) {
     apps::IdmMobilPolicy idm_policy;
