@@ -1,5 +1,7 @@
 #include "model/lidar_ad_options.h"
 
+#include "core/yaml_number.h"
+
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -60,7 +62,7 @@ class YamlReader {
 class YamlWriter {
  public:
   explicit YamlWriter(YAML::Emitter& out) : out_(out) {}
-  void operator()(const char* key, double field) { out_ << YAML::Key << key << YAML::Value << field; }
+  void operator()(const char* key, double field) { out_ << YAML::Key << key << YAML::Value << shortest_double(field); }
   void operator()(const char* key, int field) { out_ << YAML::Key << key << YAML::Value << field; }
   void operator()(const char* key, bool field) { out_ << YAML::Key << key << YAML::Value << field; }
   void operator()(const char* key, CurvatureSource field) {
@@ -132,7 +134,6 @@ LidarAdOptions lidar_ad_options_from_yaml_string(const std::string& text) {
 
 std::string lidar_ad_options_to_yaml_string(const LidarAdOptions& options) {
   YAML::Emitter out;
-  out.SetDoublePrecision(17);
   out << YAML::BeginMap;
   write_section(out, "risk", options.risk);
   write_section(out, "dlir", options.dlir);

@@ -14,6 +14,8 @@
 #include <torch/torch.h>
 #include <yaml-cpp/yaml.h>
 
+#include "core/yaml_number.h"
+
 namespace lidarad::model {
 
 /// Hidden-layer non-linearity of an Mlp.
@@ -163,9 +165,10 @@ class YamlFieldWriter {
   void operator()(const char* key, const T& field) {
     node_[key] = field;
   }
+  void operator()(const char* key, const double& field) { node_[key] = shortest_double(field); }
   void operator()(const char* key, const std::optional<double>& field) {
     if (field)
-      node_[key] = *field;
+      node_[key] = shortest_double(*field);
     else
       node_[key] = "auto";
   }

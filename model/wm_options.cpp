@@ -3,6 +3,9 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
+
+#include "core/yaml_number.h"
 
 #include "model/wm_agent.h"
 
@@ -69,16 +72,25 @@ struct Field {
   std::function<void(const WorldModelOptions&, YAML::Emitter&)> write;
 };
 
+// doubles as their shortest round-trip text, everything else as yaml-cpp writes it
+template <typename T>
+void emit(YAML::Emitter& e, const T& v) {
+  if constexpr (std::is_same_v<T, double>)
+    e << shortest_double(v);
+  else
+    e << v;
+}
+
 template <typename T>
 Field field(T WorldModelOptions::*member) {
   return {[member](WorldModelOptions& o, const YAML::Node& n) { o.*member = n.as<T>(); },
-          [member](const WorldModelOptions& o, YAML::Emitter& e) { e << o.*member; }};
+          [member](const WorldModelOptions& o, YAML::Emitter& e) { emit(e, o.*member); }};
 }
 
 template <typename T>
 Field opt_field(T OptimizerOptions::*member) {
   return {[member](WorldModelOptions& o, const YAML::Node& n) { o.optimizer.*member = n.as<T>(); },
-          [member](const WorldModelOptions& o, YAML::Emitter& e) { e << o.optimizer.*member; }};
+          [member](const WorldModelOptions& o, YAML::Emitter& e) { emit(e, o.optimizer.*member); }};
 }
 
 const std::vector<std::pair<std::string, Field>>& fields() {
@@ -196,7 +208,6 @@ WorldModelOptions WorldModelOptions::from_yaml_string(const std::string& text) {
 
 std::string WorldModelOptions::to_yaml() const {
   YAML::Emitter e;
-  e.SetDoublePrecision(17);
   e << YAML::BeginMap;
   for (const auto& [name, f] : fields()) {
     e << YAML::Key << name << YAML::Value;

@@ -16,6 +16,7 @@ function(lidarad_test_suite name glob)
     PROPERTIES TIMEOUT 900 ENVIRONMENT "SUMO_HOME=/usr/share/sumo")
 endfunction()
 
+lidarad_test_suite(core_tests ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cpp lidarad_core yaml-cpp)
 lidarad_test_suite(cosim_tests ${CMAKE_CURRENT_SOURCE_DIR}/cosim/*_test.cpp lidarad_networks)
 lidarad_test_suite(networks_tests ${CMAKE_CURRENT_SOURCE_DIR}/networks/*_test.cpp lidarad_networks)
 if(LIDARAD_BUILD_MODEL)
