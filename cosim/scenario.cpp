@@ -49,6 +49,7 @@ std::string resolve(const std::string& path, const std::string& yaml_file) {
 
 const char* to_string(TrafficMode mode) {
   switch (mode) {
+    case TrafficMode::kAuto: return "auto";
     case TrafficMode::kTrigger: return "trigger";
     case TrafficMode::kRespawn: return "respawn";
     case TrafficMode::kBasic: return "basic";
@@ -146,12 +147,13 @@ ScenarioSpec load_scenario_spec(const std::string& path) {
       else s.density = get<double>(traffic, "density", path, "a number in [0, 1] or low (0.10) / medium (0.20) / high (0.30)");
     }
     if (traffic["mode"]) {
-      const auto mode = get<std::string>(traffic, "mode", path, "trigger, respawn, basic or hybrid");
-      if (mode == "trigger") s.traffic_mode = TrafficMode::kTrigger;
+      const auto mode = get<std::string>(traffic, "mode", path, "auto, trigger, respawn, basic or hybrid");
+      if (mode == "auto") s.traffic_mode = TrafficMode::kAuto;
+      else if (mode == "trigger") s.traffic_mode = TrafficMode::kTrigger;
       else if (mode == "respawn") s.traffic_mode = TrafficMode::kRespawn;
       else if (mode == "basic") s.traffic_mode = TrafficMode::kBasic;
       else if (mode == "hybrid") s.traffic_mode = TrafficMode::kHybrid;
-      else throw InputError(at_location(path, line_of(traffic["mode"]), "traffic.mode '" + mode + "' is unknown (expected trigger, respawn, basic or hybrid)"));
+      else throw InputError(at_location(path, line_of(traffic["mode"]), "traffic.mode '" + mode + "' is unknown (expected auto, trigger, respawn, basic or hybrid)"));
     }
     if (traffic["placement"]) {
       const auto v = get<std::string>(traffic, "placement", path, "auto, blocks or sumo_edges");
@@ -270,7 +272,13 @@ std::shared_ptr<const Scenario> Scenario::compile(const ScenarioSpec& spec, cons
   sc->traffic_placement = spec.traffic_placement == TrafficPlacement::kAuto
                               ? (blocks.empty() ? TrafficPlacement::kSumoEdges : TrafficPlacement::kBlocks)
                               : spec.traffic_placement;
-  if (sc->traffic_placement == TrafficPlacement::kBlocks) {
+  const bool on_blocks = sc->traffic_placement == TrafficPlacement::kBlocks;
+  sc->traffic_mode = spec.traffic_mode == TrafficMode::kAuto ? (on_blocks ? TrafficMode::kTrigger : TrafficMode::kRespawn)
+                                                               : spec.traffic_mode;
+  if (!on_blocks && (sc->traffic_mode == TrafficMode::kTrigger || sc->traffic_mode == TrafficMode::kHybrid))
+    throw InputError(where + ": traffic.mode '" + to_string(sc->traffic_mode) +
+                     "' needs traffic.placement blocks (a procedural map's blocks to trigger); use auto, respawn or basic");
+  if (on_blocks) {
     if (blocks.empty())
       throw InputError(where + ": traffic.placement 'blocks' needs the block generator's blocks (a procedural map)");
     auto lanes_of = [&](const std::vector<std::string>& ids, std::vector<int>* out) {

@@ -18,13 +18,14 @@ namespace lidarad::cosim {
 
 /// How background traffic is maintained during an episode (MetaDrive's traffic_mode).
 enum class TrafficMode {
+  kAuto,     ///< kTrigger on the blocks placement, kRespawn on sumo_edges (the file's default)
   kTrigger,  ///< MetaDrive's default: a block's cars wait, frozen, until the ego enters the block's entry road; never replaced
   kRespawn,  ///< vehicles that leave are replaced on a random respawn lane (density kept steady)
   kBasic,    ///< spawned once at reset (like respawn), never replaced
   kHybrid,   ///< trigger-style creation, and vehicles that leave are replaced as in respawn
 };
 
-/// "trigger", "respawn", "basic" or "hybrid" (the scenario file's spelling).
+/// "auto", "trigger", "respawn", "basic" or "hybrid" (the scenario file's spelling).
 const char* to_string(TrafficMode mode);
 
 /// Where background traffic is placed.
@@ -80,7 +81,7 @@ struct ScenarioSpec {
   double spawn_position = 5.0;  ///< m from the start of the first route edge
   double initial_speed = 0.0;   ///< m/s
   double density = 0.1;         ///< MetaDrive traffic density in [0, 1]
-  TrafficMode traffic_mode = TrafficMode::kTrigger;
+  TrafficMode traffic_mode = TrafficMode::kAuto;
   TrafficPlacement traffic_placement = TrafficPlacement::kAuto;
   bool need_inverse_traffic = false;  ///< blocks placement: opposite lanes of S, C, r, R get traffic too
   double desired_speed_kmh = 30.0;  ///< background vehicles' IDM target speed (MetaDrive: 30 km/h)
@@ -128,7 +129,9 @@ struct Scenario {
   std::vector<std::vector<int>> routes;      ///< candidate ego routes (edge indices); reset picks one
   std::vector<std::vector<int>> traffic_routes;  ///< routes for background vehicles (entry -> exit)
   std::vector<TrafficVehicleClass> vehicle_classes;  ///< background vehicle mix
-  /// Resolved traffic placement (never kAuto) and, for kBlocks, the blocks' lanes (blocks[0] = I).
+  /// Resolved traffic mode and placement (never kAuto) and, for kBlocks, the blocks' lanes
+  /// (blocks[0] = I).
+  TrafficMode traffic_mode = TrafficMode::kRespawn;
   TrafficPlacement traffic_placement = TrafficPlacement::kSumoEdges;
   std::vector<TrafficBlockLanes> traffic_blocks;
   VehicleTypeSpec ego_type;                  ///< the ego's SUMO type (size of the ODE car)
@@ -140,7 +143,8 @@ struct Scenario {
 
   /// Compiles `spec` on `net_file` (a SUMO net; for procedural specs the generated one, with the
   /// generator's `blocks`). Throws InputError when a route edge is unknown, the route does not
-  /// connect, a block edge is not in the net, or traffic.placement is `blocks` without blocks.
+  /// connect, a block edge is not in the net, traffic.placement is `blocks` without blocks, or
+  /// traffic.mode is trigger or hybrid on the sumo_edges placement (it has no blocks to trigger).
   static std::shared_ptr<const Scenario> compile(const ScenarioSpec& spec, const std::string& net_file,
                                                  const std::vector<BlockTraffic>& blocks = {});
 };

@@ -98,7 +98,7 @@ void TrafficSpawner::reset(TrafficBackend& backend, std::mt19937_64& rng, const 
 void TrafficSpawner::reset_blocks(TrafficBackend& backend, std::mt19937_64& rng) {
   const Scenario& sc = *scenario_;
   const double density = sc.spec.density;
-  if (is_trigger_style(sc.spec.traffic_mode)) {
+  if (is_trigger_style(sc.traffic_mode)) {
     // every block but the first: floor(floor(sum L / 10) * density) cars at random slots, frozen
     for (size_t b = 1; b < sc.traffic_blocks.size(); ++b) {
       const TrafficBlockLanes& blk = sc.traffic_blocks[b];
@@ -186,7 +186,7 @@ void TrafficSpawner::wake(TrafficBackend& backend, int ego_edge) {
 
 void TrafficSpawner::replace(TrafficBackend& backend, std::mt19937_64& rng, int arrived) {
   const Scenario& sc = *scenario_;
-  if (arrived <= 0 || !replaces(sc.spec.traffic_mode) || sc.spec.density < kMinDensity) return;
+  if (arrived <= 0 || !replaces(sc.traffic_mode) || sc.spec.density < kMinDensity) return;
   if (sc.traffic_placement == TrafficPlacement::kBlocks) {
     // a random respawn lane, a random centre in its first half
     if (respawn_lanes_.empty()) return;

@@ -82,10 +82,20 @@ TEST(Scenario, TrafficModeAndPlacementKeys) {
   EXPECT_EQ(ok.traffic_mode, TrafficMode::kHybrid);
   EXPECT_EQ(ok.traffic_placement, TrafficPlacement::kSumoEdges);
   EXPECT_TRUE(ok.need_inverse_traffic);
-  EXPECT_EQ(load_scenario_spec(write_yaml("traffic_default", head + "  density: 0.1\n")).traffic_mode, TrafficMode::kTrigger);
+  // the default: trigger on a procedural map's blocks, respawn on a net file (no blocks)
+  const auto plain = load_scenario_spec(write_yaml("traffic_default", head + "  density: 0.1\n"));
+  EXPECT_EQ(plain.traffic_mode, TrafficMode::kAuto);
+  auto net = load_scenario_spec(testing::scenario_path("straight_net"));
+  net.traffic_mode = TrafficMode::kAuto;
+  const auto compiled = Scenario::compile(net, net.map.net_file);
+  EXPECT_EQ(compiled->traffic_mode, TrafficMode::kRespawn);
+  EXPECT_EQ(compiled->traffic_placement, TrafficPlacement::kSumoEdges);
+  auto trigger = net;
+  trigger.traffic_mode = TrafficMode::kTrigger;
+  EXPECT_THROW(Scenario::compile(trigger, trigger.map.net_file), InputError);
   const auto mode = error_of(write_yaml("traffic_mode", head + "  mode: steady\n"));
   EXPECT_NE(mode.find("traffic_mode.yaml:5:"), std::string::npos) << mode;
-  EXPECT_NE(mode.find("expected trigger, respawn, basic or hybrid"), std::string::npos) << mode;
+  EXPECT_NE(mode.find("expected auto, trigger, respawn, basic or hybrid"), std::string::npos) << mode;
   const auto placement = error_of(write_yaml("traffic_placement", head + "  placement: lanes\n"));
   EXPECT_NE(placement.find("traffic_placement.yaml:5:"), std::string::npos) << placement;
   EXPECT_NE(placement.find("expected auto, blocks or sumo_edges"), std::string::npos) << placement;
