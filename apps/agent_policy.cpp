@@ -15,24 +15,28 @@ namespace fs = std::filesystem;
 
 class AgentPolicy final : public Policy {
  public:
-  AgentPolicy(model::Agent* agent, std::unique_ptr<model::Agent> owned) : agent_(agent), owned_(std::move(owned)) {}
+  AgentPolicy(model::Agent* agent, std::unique_ptr<model::Agent> owned, bool explore)
+      : agent_(agent), owned_(std::move(owned)), explore_(explore) {}
   std::string name() const override { return agent_->name(); }
   void begin_episode(const cosim::DrivingEnv&) override { agent_->begin_episode(); }
   Action act(const cosim::DrivingEnv&, const std::vector<float>& obs) override {
-    const Action a = agent_->act(obs, false).action;
+    const Action a = agent_->act(obs, explore_).action;
     return a.is_finite() ? a : Action{};
   }
 
  private:
   model::Agent* agent_;
   std::unique_ptr<model::Agent> owned_;  // set when the policy owns a loaded agent
+  bool explore_;                          // sample the training (exploring) policy instead of its mode
 };
 
 }  // namespace
 
-std::unique_ptr<Policy> agent_as_policy(model::Agent* agent) { return std::make_unique<AgentPolicy>(agent, nullptr); }
+std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore) {
+  return std::make_unique<AgentPolicy>(agent, nullptr, explore);
+}
 
-std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const std::string& expected_name) {
+std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const std::string& expected_name, bool explore) {
   // accepted: a run directory (its latest checkpoint) or one checkpoint directory of a run
   fs::path run, ck;
   if (fs::exists(fs::path(checkpoint) / "config.yaml")) {
@@ -58,7 +62,7 @@ std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const s
                           config["train"]["device"].as<std::string>("cpu"));
   agent->load((ck / "agent").string());
   model::Agent* raw = agent.get();
-  return std::make_unique<AgentPolicy>(raw, std::move(agent));
+  return std::make_unique<AgentPolicy>(raw, std::move(agent), explore);
 }
 
 }  // namespace lidarad::apps

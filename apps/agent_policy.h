@@ -14,12 +14,14 @@ class Agent;
 
 namespace lidarad::apps {
 
-/// An agent as a deterministic (explore = false) evaluation policy; `agent` must outlive it. A
-/// non-finite action is replaced by [0, 0].
-std::unique_ptr<Policy> agent_as_policy(model::Agent* agent);
+/// An agent as an evaluation policy; `agent` must outlive it. explore = false (the evaluation
+/// protocol) acts with the policy's mode; true samples the training policy, as a diagnostic of what
+/// the agent explores with. A non-finite action is replaced by [0, 0].
+std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore = false);
 
 /// Loads the agent saved in `checkpoint_dir`; `expected_name` (if not "" or "idm-mobil") must
 /// match the saved agent's name. Throws InputError for a missing or unreadable checkpoint.
-std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint_dir, const std::string& expected_name);
+std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint_dir, const std::string& expected_name,
+                                          bool explore = false);
 
 }  // namespace lidarad::apps

@@ -122,11 +122,12 @@ std::string summary_table(const cosim::EvaluationSummary& s) {
 EvalResult run_eval(const EvalOptions& o) {
   // validate everything before anything is written
   if (o.scenario.empty()) throw InputError("--scenario is required");
+  if (o.stochastic && o.checkpoint.empty()) throw InputError("--stochastic needs --checkpoint (a learned policy)");
   const auto spec = load_spec(o.scenario, o.density);
   const auto seeds = evaluation_seeds(spec, o.episodes, o.seed);
   std::unique_ptr<Policy> policy;
   if (!o.checkpoint.empty()) {
-    policy = make_agent_policy(o.checkpoint, o.policy);
+    policy = make_agent_policy(o.checkpoint, o.policy, o.stochastic);
   } else if (o.policy == "idm-mobil") {
     policy = std::make_unique<IdmMobilPolicy>();
   } else if (o.policy == "random") {
@@ -146,6 +147,7 @@ EvalResult run_eval(const EvalOptions& o) {
   config["density"] = spec.density;
   config["backend"] = cosim::to_string(o.env.backend);
   config["checkpoint"] = o.checkpoint;
+  config["stochastic"] = o.stochastic;
   for (auto s : seeds) config["seeds"].push_back(s);
   if (!o.out.empty()) {
     std::ostringstream ys;

@@ -24,6 +24,7 @@ struct EvalOptions {
   cosim::EnvOptions env;                   ///< backend, GUI, LiDAR options
   std::string out;                         ///< run directory ("" = write nothing)
   std::string checkpoint;                  ///< trained agent checkpoint directory (learned policies)
+  bool stochastic = false;                 ///< with a checkpoint: sample the exploring policy, not its mode (a diagnostic)
   bool progress = true;                    ///< print a line per episode and the summary table
   /// Per-step trace CSV ("" = none): seed, step, ego pose (m, rad, world frame), speed (km/h), the
   /// executed [acc, steer], reward, route completion, lane, termination, then the ego and

@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   auto* density_opt = ev->add_option("--density", eval_density, "traffic density in [0, 1] (overrides the scenario)");
   ev->add_option("--out", eval.out, "run directory for config.yaml, episodes.csv, summary.json (e.g. runs/NAME)");
   ev->add_option("--checkpoint", eval.checkpoint, "evaluate a trained agent: a run directory (latest checkpoint) or runs/NAME/checkpoints/step_N");
+  ev->add_flag("--stochastic", eval.stochastic, "with --checkpoint: sample the exploring policy instead of its mode (diagnostic)");
   ev->add_option("--trace", eval.trace, "write a per-step trace CSV (ego pose, speed, action, reward, RC, obs 0-18) to FILE");
   add_env_options(ev, &eval.env, &eval_backend);
 
@@ -70,6 +71,8 @@ int main(int argc, char** argv) {
   tr->add_option("--config", train.agent_config, "YAML file with the agent's options (unknown keys are errors)");
   auto* tr_density = tr->add_option("--density", train_density, "traffic density in [0, 1] (overrides the scenario)");
   tr->add_option("--eval-every", train.eval_every, "env steps between evaluations")->capture_default_str();
+  tr->add_flag("--eval-stochastic", train.eval_stochastic,
+               "also evaluate the exploring (stochastic) policy at every evaluation (diagnostic, eval_stochastic/* in metrics.jsonl)");
   tr->add_option("--eval-episodes", train.eval_episodes, "episodes per evaluation (the scenario's first eval seeds)")
       ->capture_default_str();
   tr->add_option("--checkpoint-every", train.checkpoint_every, "env steps between checkpoints")->capture_default_str();

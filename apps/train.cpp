@@ -118,6 +118,7 @@ TrainResult run_train(const TrainOptions& given) {
     if (t["density"]) o.density = t["density"].as<double>();
     o.eval_every = t["eval_every"].as<long long>();
     o.eval_episodes = t["eval_episodes"].as<int>();
+    o.eval_stochastic = t["eval_stochastic"].as<bool>(false);
     o.checkpoint_every = t["checkpoint_every"].as<long long>();
     o.log_every = t["log_every"].as<long long>();
     if (!given.steps_given) o.steps = t["steps"].as<long long>();
@@ -177,6 +178,7 @@ TrainResult run_train(const TrainOptions& given) {
     if (o.density) config["train"]["density"] = *o.density;
     config["train"]["eval_every"] = o.eval_every;
     config["train"]["eval_episodes"] = o.eval_episodes;
+    config["train"]["eval_stochastic"] = o.eval_stochastic;
     config["train"]["checkpoint_every"] = o.checkpoint_every;
     config["train"]["log_every"] = o.log_every;
     config["train"]["device"] = o.device;
@@ -226,6 +228,20 @@ TrainResult run_train(const TrainOptions& given) {
     metrics.flush();
     result.last_eval_return = s.reward.mean;
     result.last_eval_success = s.success.mean;
+    if (o.eval_stochastic) {
+      const auto explore = agent_as_policy(agent.get(), true);
+      const auto rs = evaluate(env, *explore, eval_seeds).summary;
+      nlohmann::json js = {{"type", "eval_stochastic"}, {"env_step", st.env_steps}, {"episodes", rs.episodes},
+                           {"eval_stochastic/return", rs.reward.mean}, {"eval_stochastic/success_rate", rs.success.mean},
+                           {"eval_stochastic/route_completion", rs.route_completion.mean},
+                           {"eval_stochastic/average_speed_kmh", rs.average_speed_kmh.mean},
+                           {"eval_stochastic/steering_delta", rs.steering_delta.mean}};
+      metrics << js.dump() << "\n";
+      metrics.flush();
+      if (o.progress)
+        std::printf("[eval ] step %lld, stochastic policy: return %.2f  SR %.0f%%  RC %.1f%%  AS %.1f km/h\n", st.env_steps,
+                    rs.reward.mean, 100.0 * rs.success.mean, 100.0 * rs.route_completion.mean, rs.average_speed_kmh.mean);
+    }
     if (o.progress)
       std::printf("[eval ] step %lld: return %.2f ± %.2f  SR %.0f%%  RC %.1f%%  (%d episodes)\n", st.env_steps, s.reward.mean,
                   s.reward.std, 100.0 * s.success.mean, 100.0 * s.route_completion.mean, s.episodes);

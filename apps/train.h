@@ -22,6 +22,10 @@ struct TrainOptions {
   std::optional<double> density;     ///< overrides the scenario's traffic density
   long long eval_every = 10000;      ///< env steps between evaluations (0 = only at the end)
   int eval_episodes = 5;             ///< evaluation episodes (the scenario's first eval seeds)
+  /// Also evaluate the exploring (stochastic) policy at every evaluation, on the same seeds, as a
+  /// diagnostic: metrics.jsonl records "eval_stochastic/*" beside "eval/*" (episodes.csv keeps the
+  /// deterministic evaluation only).
+  bool eval_stochastic = false;
   long long checkpoint_every = 10000;  ///< env steps between checkpoints
   long long log_every = 1000;        ///< env steps between metrics.jsonl records
   std::string device = "cpu";        ///< cpu | cuda

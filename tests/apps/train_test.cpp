@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 #include <iostream>
 
 #include <ATen/Parallel.h>
@@ -71,6 +72,44 @@ TEST(Train, RunsCheckpointsAndResumes) {
   const auto b = run_train(r);
   EXPECT_EQ(b.env_steps, 450);
   EXPECT_GE(b.updates, a.updates + 140);
+}
+
+TEST(Train, StochasticEvaluationIsLoggedBesideTheDeterministicOne) {
+  const std::string dir = testing::temp_dir("train-stochastic");
+  const std::string cfg = dir + "/sac.yaml";
+  // no warm-up, so the stochastic policy is the actor's own noise from the first step
+  std::ofstream(cfg) << "hidden_sizes: [16, 16]\nbatch_size: 16\nwarmup_steps: 0\nreplay_capacity: 1000\n";
+  TrainOptions o;
+  o.agent = "sac";
+  o.scenario = testing::scenario_path("straight_net");
+  o.density = 0.0;
+  o.steps = 120;
+  o.seed = 4;
+  o.out = dir + "/run";
+  o.agent_config = cfg;
+  o.eval_every = 60;
+  o.eval_episodes = 1;
+  o.eval_stochastic = true;
+  o.log_every = 60;
+  o.progress = false;
+  run_train(o);
+  std::vector<double> det, sto;
+  std::ifstream m(o.out + "/metrics.jsonl");
+  for (std::string line; std::getline(m, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] == "eval") det.push_back(j["eval/steering_delta"].get<double>());
+    if (j["type"] == "eval_stochastic") sto.push_back(j["eval_stochastic/steering_delta"].get<double>());
+  }
+  ASSERT_EQ(sto.size(), det.size());
+  ASSERT_FALSE(sto.empty());
+  // the sampled policy jitters its steering far more than the policy's mode
+  for (size_t i = 0; i < sto.size(); ++i) EXPECT_GT(sto[i], det[i] + 0.05) << i;
+  // eval --stochastic needs a checkpoint
+  EvalOptions e;
+  e.scenario = testing::scenario_path("straight_net");
+  e.stochastic = true;
+  e.progress = false;
+  EXPECT_THROW(run_eval(e), InputError);
 }
 
 TEST(Train, UnknownAgentAndBadOptionsWriteNothing) {
