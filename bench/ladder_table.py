@@ -7,23 +7,16 @@ DIR holds run directories (any depth) written by `lidarad train`. For each run i
 per evaluation (env step, SR %, RC %, RW mean, AS km/h), then a summary line: the first evaluation
 with SR >= 90 %, the lowest SR of the evaluations after it, the best SR and the last one.
 """
-import json
 import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import eval_table  # noqa: E402  (the one metrics.jsonl reader)
+
 
 def evaluations(run_dir):
-    path = run_dir / "metrics.jsonl"
-    out = []
-    with path.open() as f:
-        for line_no, line in enumerate(f, 1):
-            try:
-                rec = json.loads(line)
-            except json.JSONDecodeError as e:
-                sys.exit(f"ladder_table: {path}:{line_no}: not JSON ({e})")
-            if rec.get("type") == "eval":
-                out.append(rec)
-    return out
+    """The run's evaluation records in order (metrics.jsonl is read by eval_table.rows)."""
+    return [rec for rec, _ in eval_table.rows(run_dir)]
 
 
 def main(argv):
