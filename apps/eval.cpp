@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -156,13 +157,23 @@ EvalResult run_eval(const EvalOptions& o) {
   }
 
   std::vector<cosim::EpisodeMetrics> done;
-  std::string trace_rows = o.trace.empty() ? std::string() : trace_csv_header();
+  // the trace is appended one finished episode at a time (a crash keeps the episodes before it)
+  std::ofstream trace;
+  std::string episode_rows;
   std::function<void(const EvalStep&)> on_step;
-  if (!o.trace.empty()) on_step = [&trace_rows](const EvalStep& s) { trace_rows += trace_csv_row(s); };
+  if (!o.trace.empty()) {
+    trace.open(o.trace, std::ios::trunc);
+    if (!trace) throw InputError(o.trace + ": cannot write the trace file");
+    trace << trace_csv_header();
+    on_step = [&episode_rows](const EvalStep& s) { episode_rows += trace_csv_row(s); };
+  }
   const auto t0 = std::chrono::steady_clock::now();
   auto result = evaluate(env, *policy, seeds, [&](const cosim::EpisodeMetrics& m, int i) {
     done.push_back(m);
-    if (!o.trace.empty()) write_text_atomically(o.trace, trace_rows);
+    if (trace.is_open()) {
+      trace << episode_rows << std::flush;
+      episode_rows.clear();
+    }
     if (!o.out.empty()) write_text_atomically((std::filesystem::path(o.out) / "episodes.csv").string(), episodes_csv(done));
     if (o.progress) {
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

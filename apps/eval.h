@@ -28,7 +28,7 @@ struct EvalOptions {
   bool progress = true;                    ///< print a line per episode and the summary table
   /// Per-step trace CSV ("" = none): seed, step, ego pose (m, rad, world frame), speed (km/h), the
   /// executed [acc, steer], reward, route completion, lane, termination, then the ego and
-  /// navigation observation entries obs[0..18] (docs/task.md). Written as the episodes finish.
+  /// navigation observation entries obs[0..18] (docs/task.md). Appended as the episodes finish.
   std::string trace;
 };
 

@@ -209,6 +209,14 @@ TrainResult run_train(const TrainOptions& given) {
   long long steps_at_log = st.env_steps, updates_at_log = st.updates;
   double sec_per_step = 0.0;  // seconds per env step, EMA over the progress lines (for the ETA)
 
+  // one metrics.jsonl record of an evaluation summary: type `type`, keys "<type>/return", ...
+  auto eval_record = [&st](const std::string& type, const cosim::EvaluationSummary& s) {
+    return nlohmann::json{{"type", type}, {"env_step", st.env_steps}, {"episodes", s.episodes},
+                          {type + "/return", s.reward.mean}, {type + "/return_std", s.reward.std},
+                          {type + "/success_rate", s.success.mean}, {type + "/route_completion", s.route_completion.mean},
+                          {type + "/average_speed_kmh", s.average_speed_kmh.mean},
+                          {type + "/steering_delta", s.steering_delta.mean}, {type + "/acc_delta", s.acc_delta.mean}};
+  };
   auto run_evaluation = [&]() {
     const auto policy = agent_as_policy(agent.get());
     const auto r = evaluate(env, *policy, eval_seeds);
@@ -219,24 +227,14 @@ TrainResult run_train(const TrainOptions& given) {
     }
     csv.flush();
     const auto& s = r.summary;
-    nlohmann::json j = {{"type", "eval"}, {"env_step", st.env_steps}, {"episodes", s.episodes},
-                        {"eval/return", s.reward.mean}, {"eval/return_std", s.reward.std},
-                        {"eval/success_rate", s.success.mean}, {"eval/route_completion", s.route_completion.mean},
-                        {"eval/average_speed_kmh", s.average_speed_kmh.mean}, {"eval/steering_delta", s.steering_delta.mean},
-                        {"eval/acc_delta", s.acc_delta.mean}};
-    metrics << j.dump() << "\n";
+    metrics << eval_record("eval", s).dump() << "\n";
     metrics.flush();
     result.last_eval_return = s.reward.mean;
     result.last_eval_success = s.success.mean;
     if (o.eval_stochastic) {
       const auto explore = agent_as_policy(agent.get(), true);
       const auto rs = evaluate(env, *explore, eval_seeds).summary;
-      nlohmann::json js = {{"type", "eval_stochastic"}, {"env_step", st.env_steps}, {"episodes", rs.episodes},
-                           {"eval_stochastic/return", rs.reward.mean}, {"eval_stochastic/success_rate", rs.success.mean},
-                           {"eval_stochastic/route_completion", rs.route_completion.mean},
-                           {"eval_stochastic/average_speed_kmh", rs.average_speed_kmh.mean},
-                           {"eval_stochastic/steering_delta", rs.steering_delta.mean}};
-      metrics << js.dump() << "\n";
+      metrics << eval_record("eval_stochastic", rs).dump() << "\n";
       metrics.flush();
       if (o.progress)
         std::printf("[eval ] step %lld, stochastic policy: return %.2f  SR %.0f%%  RC %.1f%%  AS %.1f km/h\n", st.env_steps,
