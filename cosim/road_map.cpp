@@ -329,8 +329,10 @@ void RoadMap::lanes_at(const Eigen::Vector2d& p, std::vector<int>* out) const {
     const double t_raw = (p - a).dot(d) / len2;
     const bool first = ref.segment == 0;
     const bool last = static_cast<size_t>(ref.segment) + 2 == l.shape.size();
-    // beyond the lane's ends the surface stops (no rounded caps)
-    if ((first && t_raw < 0.0) || (last && t_raw > 1.0)) continue;
+    // a lane's surface stops at an end where no lane joins it; where one does, the end is
+    // rounded (radius width/2), which fills the wedge that a heading change between the two
+    // leaves on the outer side of the bend (SUMO draws lanes with such joints)
+    if ((first && t_raw < 0.0 && l.predecessors.empty()) || (last && t_raw > 1.0 && l.successors.empty())) continue;
     const double t = std::clamp(t_raw, 0.0, 1.0);
     const double dist = (p - (a + t * d)).norm();
     if (dist <= 0.5 * l.width + kLaneSurfaceTolerance) {

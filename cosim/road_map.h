@@ -93,8 +93,8 @@ class RoadMap {
   Eigen::Vector2d point_at(int lane, double s, double lateral = 0.0) const;
   double heading_at(int lane, double s) const;
 
-  /// Lanes whose surface (|lateral| <= width/2 + kLaneSurfaceTolerance, 0 <= s <= length)
-  /// contains `p`.
+  /// Lanes whose surface (|lateral| <= width/2 + kLaneSurfaceTolerance, 0 <= s <= length;
+  /// rounded with radius width/2 at an end where another lane joins) contains `p`.
   void lanes_at(const Eigen::Vector2d& p, std::vector<int>* out) const;
   /// True when `p` lies inside a junction polygon.
   bool in_junction(const Eigen::Vector2d& p) const;

@@ -30,7 +30,7 @@ std::vector<std::string> sumo_arguments(const SumoStartOptions& o) {
       "--collision.mingap-factor", "0",
       "--time-to-teleport", "-1",
       "--carfollow.model", "IDM",
-      "--lanechange.duration", "0",
+      "--lanechange.duration", format_number(o.lane_change_duration),
       "--default.speeddev", "0",
       "--no-step-log", "true",
       "--no-warnings", "true",

@@ -33,6 +33,11 @@ struct SumoStartOptions {
   int server_port = 0;             ///< TraCI only: port for a server we start; 0 = a free port
   std::string sumo_binary;         ///< TraCI only: server binary; empty = `sumo` / `sumo-gui`
   double context_radius = 80.0;    ///< m, radius around the ego within which vehicles are reported
+  /// s, SUMO --lanechange.duration: how long a background car takes to move into the next lane;
+  /// 0 = in one step. SUMO keeps the ego on one lane's centre line even while its body straddles
+  /// two, so a car may jump into the half of the ego still in the lane it left (docs/task.md).
+  /// 1, 2 and 3 s were measured and lose as many IDM+MOBIL episodes on other seeds as they win.
+  double lane_change_duration = 0.0;
   std::vector<std::string> extra_args;  ///< appended to SUMO's command line
 };
 

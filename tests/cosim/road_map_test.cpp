@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "cosim/error.h"
+#include "cosim/geometry.h"
 #include "support/test_paths.h"
 
 namespace lidarad::cosim {
@@ -66,6 +67,41 @@ TEST(RoadMap, LaneSurfaceAllowsSumosCoordinateRounding) {
   ASSERT_EQ(lanes.size(), 1u);
   EXPECT_EQ(map->lane(lanes[0]).id, "east_0");
   map->lanes_at({200.0, -10.53}, &lanes);
+  EXPECT_TRUE(lanes.empty());
+}
+
+TEST(RoadMap, LaneJointsLeaveNoGapOnTheOuterSideOfABend) {
+  // where a lane joins the next at an angle, the two rectangles leave a wedge on the outer side
+  // of the bend; a chassis corner there (seen on a roundabout's inner ring) is still on the road
+  auto map = RoadMap::load(testing::net_path("roundabout"));
+  int joints = 0;
+  std::vector<int> lanes;
+  for (size_t i = 0; i < map->lanes().size(); ++i) {
+    const Lane& l = map->lane(static_cast<int>(i));
+    for (int n : l.successors) {
+      const double h_end = map->heading_at(static_cast<int>(i), l.length);
+      const double turn = wrap_angle(map->heading_at(n, 0.0) - h_end);
+      if (std::abs(turn) < 5.0 * M_PI / 180.0) continue;
+      // just inside the lane's side edge, on the outer side, along the bisector of the joint
+      const double h = h_end + 0.5 * turn;
+      const double outer = turn > 0.0 ? -1.0 : 1.0;  // left turn: the right side is outside
+      const Eigen::Vector2d normal_left(-std::sin(h), std::cos(h));
+      const Eigen::Vector2d p = l.shape.back() + outer * (0.5 * l.width - 0.05) * normal_left;
+      // the point lies past the end of one lane and before the start of the other
+      ASSERT_GT(map->project(static_cast<int>(i), p).s, l.length) << l.id;
+      ASSERT_LT(map->project(n, p).s, 0.0) << map->lane(n).id;
+      map->lanes_at(p, &lanes);
+      EXPECT_FALSE(lanes.empty()) << l.id << " -> " << map->lane(n).id;
+      ++joints;
+    }
+  }
+  EXPECT_GT(joints, 0);
+  // a lane end that nothing joins keeps its square end: 0.5 m past the end of the straight net
+  auto straight = RoadMap::load(testing::net_path("straight"));
+  const Lane& east = straight->lane(straight->edge(straight->find_edge("east")).lanes[1]);
+  ASSERT_TRUE(east.successors.empty());
+  const Eigen::Vector2d beyond = east.shape.back() + Eigen::Vector2d(0.5, 0.0);
+  straight->lanes_at(beyond, &lanes);
   EXPECT_TRUE(lanes.empty());
 }
 
