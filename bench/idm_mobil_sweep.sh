@@ -5,9 +5,11 @@
 #   bench/idm_mobil_sweep.sh [episodes] [densities...]
 #   SCENARIOS="a b" bench/idm_mobil_sweep.sh ...   only these scenario files (names without .yaml)
 #   IMPORTS="dir_or_file ..." bench/idm_mobil_sweep.sh ...
-#       also import every *.osm, *.xodr and ScenarioNet *.pkl found there (default: ../shared/data;
-#       IMPORTS="" for none) into runs/idm_sweep/imports/ and evaluate the scenarios the importer
-#       writes, at the first density only (a log replay has no density: its traffic is the log)
+#       also import every *.osm (or *.osm.bz2), *.xodr and ScenarioNet *.pkl found there into
+#       runs/idm_sweep/imports/ and evaluate the scenarios the importer writes, at the first
+#       density only (a log replay has no density: its traffic is the log). Default:
+#       ../shared/data and the OSM files of Debian packages (tests/data/MANIFEST.md); IMPORTS=""
+#       for none
 #   LIDARAD=path/to/lidarad   the binary (default build/apps/lidarad)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -40,15 +42,21 @@ for f in $files; do
   done
 done
 
-imports=${IMPORTS-../shared/data}
+imports=${IMPORTS-../shared/data /usr/share/doc/python-osmnx-doc/examples/tests/input_data}
 if [ -n "$imports" ]; then
   idir="$out/imports"
   rm -rf "$idir"
   mkdir -p "$idir"
   for src in $imports; do
-    find "$src" -type f \( -name '*.osm' -o -name '*.xodr' -o -name '*.pkl' \) | sort
+    [ -e "$src" ] || { echo "imports: $src is missing" >&2; continue; }
+    find "$src" -type f \( -name '*.osm' -o -name '*.osm.bz2' -o -name '*.xodr' -o -name '*.pkl' \) | sort
   done | while read -r input; do
     case "$input" in
+      *.osm.bz2)  # netconvert reads plain (or gzip) XML
+        plain="$idir/$(basename "$input" .bz2)"
+        bzip2 -dc "$input" > "$plain"
+        input=$plain
+        kind=osm ;;
       *.osm) kind=osm ;;
       *.xodr) kind=opendrive ;;
       */dataset_summary.pkl | */dataset_mapping.pkl) continue ;;

@@ -1413,9 +1413,15 @@ bool opendrive_left_hand(const std::string& xodr_text) {
 }  // namespace
 
 ImportResult import_osm(const std::string& osm_file, const ImportOptions& options) {
-  return import_with_netconvert(osm_file, "OpenStreetMap", options, [&](const fs::path&) {
+  return import_with_netconvert(osm_file, "OpenStreetMap", options, [&](const fs::path& work) {
+    // netconvert reads a comma-separated list of files: a name with a comma goes in as a copy
+    std::string input = osm_file;
+    if (osm_file.find(',') != std::string::npos) {
+      input = (work / "input.osm").string();
+      fs::copy_file(osm_file, input, fs::copy_options::overwrite_existing);
+    }
     std::vector<std::string> args{
-        "--osm-files", osm_file, "--geometry.remove", "--ramps.guess", "--junctions.join",
+        "--osm-files", input, "--geometry.remove", "--ramps.guess", "--junctions.join",
         "--roundabouts.guess", "--tls.guess-signals", "--tls.discard-simple", "--tls.join",
         "--keep-edges.by-vclass", "passenger", "--remove-edges.isolated"};
     // OSM data does not say which side traffic keeps to: right unless the options say left.
