@@ -34,12 +34,14 @@ std::vector<uint64_t> evaluation_seeds(const cosim::ScenarioSpec& spec, int epis
 
 EvalResult evaluate(cosim::DrivingEnv& env, Policy& policy, const std::vector<uint64_t>& seeds,
                     const std::function<void(const cosim::EpisodeMetrics&, int)>& on_episode,
-                    const std::function<void(const EvalStep&)>& on_step) {
+                    const std::function<void(const EvalStep&)>& on_step,
+                    const std::function<void(uint64_t, const std::vector<float>&)>& on_reset) {
   EvalResult result;
   long long steps = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (size_t i = 0; i < seeds.size(); ++i) {
     auto obs = env.reset(seeds[i]);
+    if (on_reset) on_reset(seeds[i], obs);
     policy.begin_episode(env);
     cosim::EpisodeMetricsAccumulator acc;
     acc.reset(seeds[i]);
@@ -80,6 +82,16 @@ std::string trace_csv_row(const EvalStep& s) {
   std::string row = buf;
   for (size_t i = 0; i < 19 && i < r.obs.size(); ++i) {
     std::snprintf(buf, sizeof(buf), ",%.5f", r.obs[i]);
+    row += buf;
+  }
+  return row + "\n";
+}
+
+std::string trace_obs_csv_row(uint64_t seed, int step, const std::vector<float>& obs) {
+  std::string row = std::to_string(seed) + "," + std::to_string(step);
+  char buf[32];
+  for (const float v : obs) {
+    std::snprintf(buf, sizeof(buf), ",%.9g", static_cast<double>(v));
     row += buf;
   }
   return row + "\n";
@@ -167,12 +179,31 @@ EvalResult run_eval(const EvalOptions& o) {
     trace << trace_csv_header();
     on_step = [&episode_rows](const EvalStep& s) { episode_rows += trace_csv_row(s); };
   }
+  std::ofstream trace_obs;
+  std::string obs_rows;
+  std::function<void(uint64_t, const std::vector<float>&)> on_reset;
+  if (!o.trace_obs.empty()) {
+    trace_obs.open(o.trace_obs, std::ios::trunc);
+    if (!trace_obs) throw InputError(o.trace_obs + ": cannot write the observation trace file");
+    trace_obs << "seed,step";
+    for (int k = 0; k < env.observation_spec().dim(); ++k) trace_obs << ",obs" << k;
+    trace_obs << "\n";
+    on_reset = [&obs_rows](uint64_t seed, const std::vector<float>& obs) { obs_rows += trace_obs_csv_row(seed, 0, obs); };
+    on_step = [&episode_rows, &obs_rows, rows = trace.is_open()](const EvalStep& s) {
+      if (rows) episode_rows += trace_csv_row(s);
+      obs_rows += trace_obs_csv_row(s.seed, s.result->info.step, s.result->obs);
+    };
+  }
   const auto t0 = std::chrono::steady_clock::now();
   auto result = evaluate(env, *policy, seeds, [&](const cosim::EpisodeMetrics& m, int i) {
     done.push_back(m);
     if (trace.is_open()) {
       trace << episode_rows << std::flush;
       episode_rows.clear();
+    }
+    if (trace_obs.is_open()) {
+      trace_obs << obs_rows << std::flush;
+      obs_rows.clear();
     }
     if (!o.out.empty()) write_text_atomically((std::filesystem::path(o.out) / "episodes.csv").string(), episodes_csv(done));
     if (o.progress) {
@@ -183,7 +214,7 @@ EvalResult run_eval(const EvalOptions& o) {
                   m.average_speed_kmh, m.length, eta);
       std::fflush(stdout);
     }
-  }, on_step);
+  }, on_step, on_reset);
   if (o.progress) {
     std::printf("\n%s: %s on %s (density %.2f, %s)\n%s", "summary", policy->name().c_str(), spec.name.c_str(), spec.density,
                 cosim::to_string(o.env.backend).c_str(), summary_table(result.summary).c_str());

@@ -30,6 +30,10 @@ struct EvalOptions {
   /// executed [acc, steer], reward, route completion, lane, termination, then the ego and
   /// navigation observation entries obs[0..18] (docs/task.md). Appended as the episodes finish.
   std::string trace;
+  /// Per-step observation CSV ("" = none): seed, step (0 = the reset observation), then all of
+  /// obs[0..258] with 9 significant digits, which gives back each float32 exactly. For bit-exact
+  /// comparisons (the Python binding's tests); appended as the episodes finish.
+  std::string trace_obs;
 };
 
 /// One step of an evaluation, as the per-step callback of evaluate() sees it.
@@ -50,14 +54,18 @@ struct EvalResult {
 /// the scenario has evaluation seeds and no --seed is given.
 std::vector<uint64_t> evaluation_seeds(const cosim::ScenarioSpec& spec, int episodes, std::optional<uint64_t> seed);
 
-/// Runs `policy` on `env` for the given seeds; calls `on_episode` after each episode.
+/// Runs `policy` on `env` for the given seeds; calls `on_episode` after each episode, `on_step`
+/// after each step and `on_reset` with each episode's first observation ([259]).
 EvalResult evaluate(cosim::DrivingEnv& env, Policy& policy, const std::vector<uint64_t>& seeds,
                     const std::function<void(const cosim::EpisodeMetrics&, int index)>& on_episode = {},
-                    const std::function<void(const EvalStep&)>& on_step = {});
+                    const std::function<void(const EvalStep&)>& on_step = {},
+                    const std::function<void(uint64_t seed, const std::vector<float>& obs)>& on_reset = {});
 
 /// The header and one row of the per-step trace CSV (EvalOptions::trace).
 std::string trace_csv_header();
 std::string trace_csv_row(const EvalStep& step);
+/// One row of the observation CSV (EvalOptions::trace_obs): seed, step, every observation entry.
+std::string trace_obs_csv_row(uint64_t seed, int step, const std::vector<float>& obs);
 
 /// `lidarad eval`: validates every input first (nothing is written on bad input), runs, writes.
 EvalResult run_eval(const EvalOptions& options);
