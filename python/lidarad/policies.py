@@ -1,4 +1,10 @@
-"""lidarad's evaluation policies acting in a Python loop: IDM+MOBIL and trained checkpoints."""
+"""lidarad's evaluation policies acting in a Python loop: IDM+MOBIL and trained checkpoints.
+
+Each is bound to one env made by lidarad.make and begins a new episode of the policy when that env
+was reset since its last act(). act(obs) returns [acc, steer] as float64 of shape (2,): the C++
+policy's exact values, so stepping with them gives `lidarad eval`'s episode bit for bit (cast to
+float32 to store them beside env.action_space samples).
+"""
 
 from . import _core
 
@@ -10,45 +16,38 @@ def _core_env(env):
     return core
 
 
-class IdmMobilPolicy:
+class _BoundPolicy:
+    def __init__(self, core_policy):
+        self._policy = core_policy
+
+    @property
+    def name(self):
+        """The policy's name: idm-mobil, or the agent's (sac, ppo, dreamerv3, lidar-ad, ...)."""
+        return self._policy.name
+
+    def act(self, obs):
+        """[acc, steer] (float64, shape (2,)) for observation `obs` of the env's current step."""
+        return self._policy.act(obs)
+
+    __call__ = act
+
+
+class IdmMobilPolicy(_BoundPolicy):
     """The rule-based baseline (IDM + MOBIL + Stanley, cosim/idm_mobil_driver.h) driving `env`.
 
-    It reads the env's privileged state (road map, route, nearby vehicles), so it is bound to one
-    env; act(obs) returns [acc, steer] for the env's current step, as float64 of shape (2,): the
-    C++ driver's exact values, so stepping with them gives `lidarad eval`'s episode bit for bit
-    (cast to float32 to store it with actions of env.action_space's dtype).
+    It reads the env's privileged state (road map, route, nearby vehicles), not `obs`.
     """
 
     def __init__(self, env):
-        self._policy = _core.idm_mobil_policy(_core_env(env))
-
-    @property
-    def name(self):
-        return self._policy.name
-
-    def act(self, obs):
-        return self._policy.act(obs)
-
-    __call__ = act
+        super().__init__(_core.idm_mobil_policy(_core_env(env)))
 
 
-class CheckpointPolicy:
+class CheckpointPolicy(_BoundPolicy):
     """A trained agent saved by `lidarad train` (a run directory or runs/NAME/checkpoints/step_N).
 
-    explore=False acts with the policy's mode (the evaluation protocol); True samples the
-    exploring policy. Bound to `env` so that recurrent agents begin a new episode at each reset.
-    act(obs) returns [acc, steer] as float64 of shape (2,) (the agent's exact values).
+    explore=False acts with the policy's mode (the evaluation protocol, `lidarad eval
+    --checkpoint`); True samples the exploring policy (`--stochastic`).
     """
 
     def __init__(self, checkpoint, env, explore=False):
-        self._policy = _core.checkpoint_policy(str(checkpoint), _core_env(env), bool(explore))
-
-    @property
-    def name(self):
-        """The agent's name (sac, ppo, dreamerv3, lidar-ad, ...)."""
-        return self._policy.name
-
-    def act(self, obs):
-        return self._policy.act(obs)
-
-    __call__ = act
+        super().__init__(_core.checkpoint_policy(str(checkpoint), _core_env(env), bool(explore)))
