@@ -2,7 +2,7 @@
 file(GLOB LIDARAD_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM LIDARAD_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(lidarad_app_lib STATIC ${LIDARAD_APP_SOURCES})
-target_link_libraries(lidarad_app_lib PUBLIC lidarad_networks CLI11::CLI11)
+target_link_libraries(lidarad_app_lib PUBLIC lidarad_cosim lidarad_networks CLI11::CLI11)
 if(LIDARAD_BUILD_MODEL)
   target_link_libraries(lidarad_app_lib PUBLIC lidarad_model)
   target_compile_definitions(lidarad_app_lib PUBLIC LIDARAD_WITH_MODEL=1)

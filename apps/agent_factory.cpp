@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "model/lidar_ad_agent.h"
 #include "model/lidar_ad_options.h"
 #include "model/ppo.h"

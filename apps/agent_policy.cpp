@@ -6,7 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/agent_factory.h"
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace lidarad::apps {
 namespace {

@@ -12,7 +12,7 @@
 #include "apps/agent_policy.h"
 #include "apps/run_dir.h"
 #include "apps/scenario_loader.h"
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace lidarad::apps {
 

@@ -15,7 +15,7 @@
 #include "apps/scenarios_cmd.h"
 #include "apps/train.h"
 #include "core/blas_threads.h"
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include <map>
 #include <mutex>
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "networks/block_generator.h"
 #include "networks/importers.h"
 #include "networks/net_cache.h"

@@ -6,7 +6,7 @@
 #include <set>
 
 #include "apps/scenario_loader.h"
-#include "cosim/error.h"
+#include "core/error.h"
 #include "networks/block_generator.h"
 #include "networks/importers.h"
 

@@ -18,7 +18,7 @@
 #include "apps/eval.h"
 #include "apps/run_dir.h"
 #include "apps/scenario_loader.h"
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace lidarad::apps {
 namespace {

@@ -1,4 +1,4 @@
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace lidarad {
 

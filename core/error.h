@@ -1,4 +1,4 @@
-// Error types of the co-simulation library.
+// Error types every library shares: bad user input and failures of external programs.
 #pragma once
 
 #include <stdexcept>

@@ -1,12 +1,12 @@
-#include "cosim/track_log.h"
+#include "core/track_log.h"
 
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
-#include "cosim/error.h"
+#include "core/error.h"
 
-namespace lidarad::cosim {
+namespace lidarad {
 
 using Json = nlohmann::json;
 
@@ -70,4 +70,4 @@ TrackLog load_track_log(const std::string& path) {
 }
 
 
-}  // namespace lidarad::cosim
+}  // namespace lidarad

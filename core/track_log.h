@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace lidarad::cosim {
+namespace lidarad {
 
 /// One logged object of a tracks file. All arrays have TrackLog::num_steps entries; values at
 /// invalid frames are meaningless.
@@ -38,4 +38,4 @@ struct TrackLog {
 /// not JSON, lacks a key, has arrays whose length is not num_steps, or has no sdc track.
 TrackLog load_track_log(const std::string& path);
 
-}  // namespace lidarad::cosim
+}  // namespace lidarad

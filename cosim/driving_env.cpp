@@ -8,7 +8,7 @@
 #include <ode/ode.h>
 #include <spdlog/spdlog.h>
 
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace lidarad::cosim {
 namespace {

@@ -9,7 +9,7 @@
 #include <thread>
 #include <unordered_map>
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "cosim/process_util.h"
 #include "cosim/traffic_backend.h"
 

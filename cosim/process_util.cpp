@@ -19,7 +19,7 @@
 #include <sstream>
 #include <thread>
 
-#include "cosim/error.h"
+#include "core/error.h"
 
 extern char** environ;
 

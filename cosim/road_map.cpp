@@ -9,7 +9,7 @@
 #include <queue>
 #include <sstream>
 
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace lidarad::cosim {
 namespace {

@@ -8,7 +8,7 @@
 #include <regex>
 #include <set>
 
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace lidarad::cosim {
 namespace {

@@ -11,7 +11,7 @@
 
 #include "core/block_traffic.h"
 #include "cosim/road_map.h"
-#include "cosim/track_log.h"
+#include "core/track_log.h"
 #include "cosim/traffic_backend.h"
 
 namespace lidarad::cosim {

@@ -1,6 +1,6 @@
 #include "cosim/traffic_backend.h"
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "cosim/process_util.h"
 
 namespace lidarad::cosim {

@@ -6,7 +6,7 @@
 #include <random>
 #include <sstream>
 
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace lidarad::networks {
 namespace {

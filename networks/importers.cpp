@@ -26,7 +26,7 @@
 #include <nlohmann/json.hpp>
 #include <tinyxml2.h>
 
-#include "cosim/error.h"
+#include "core/error.h"
 
 extern char** environ;
 

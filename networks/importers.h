@@ -5,7 +5,7 @@
 // netconvert's offset); headings are radians counter-clockwise from +x; speeds m/s; times s.
 #pragma once
 
-#include "cosim/track_log.h"
+#include "core/track_log.h"  // the tracks file an import writes (read with load_track_log)
 
 #include <cstddef>
 #include <string>
@@ -154,10 +154,5 @@ ImportResult import_opendrive(const std::string& xodr_file, const ImportOptions&
 /// unconnected user route; lidarad::BackendError when netconvert or the Python reader cannot run.
 std::vector<ImportResult> import_scenarionet(const std::string& dir_or_file,
                                              const ImportOptions& options);
-
-// The tracks file types and reader live in cosim/track_log.h (the env replays them).
-using cosim::load_track_log;
-using cosim::Track;
-using cosim::TrackLog;
 
 }  // namespace lidarad::networks

@@ -19,7 +19,7 @@
 
 #include <tinyxml2.h>
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "networks/plain_xml.h"
 
 extern char** environ;

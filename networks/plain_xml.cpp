@@ -5,7 +5,7 @@
 #include <map>
 #include <sstream>
 
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace lidarad::networks {
 namespace {

@@ -17,7 +17,7 @@
 #include "apps/policy.h"
 #include "apps/scenario_loader.h"
 #include "cosim/driving_env.h"
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace py = pybind11;
 

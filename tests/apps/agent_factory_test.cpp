@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace lidarad::apps {
 namespace {

@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "support/test_paths.h"
 
 namespace lidarad::apps {

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "cosim/idm_mobil_driver.h"
 #include "support/test_paths.h"
 

@@ -19,7 +19,7 @@
 #include "apps/eval.h"
 #include "apps/scenario_loader.h"
 #include "core/blas_threads.h"
-#include "cosim/error.h"
+#include "core/error.h"
 #include "support/test_paths.h"
 
 namespace lidarad::apps {

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "cosim/geometry.h"
 #include "support/test_paths.h"
 

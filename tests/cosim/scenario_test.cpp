@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "support/test_paths.h"
 
 namespace lidarad::cosim {

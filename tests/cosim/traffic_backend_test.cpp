@@ -12,7 +12,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "cosim/process_util.h"
 #include "cosim/road_map.h"
 #include "support/test_paths.h"

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "networks/net_cache.h"
 #include "networks/plain_xml.h"
 

@@ -23,7 +23,7 @@
 
 #include "core/action.h"
 #include "cosim/driving_env.h"
-#include "cosim/error.h"
+#include "core/error.h"
 
 namespace lidarad::networks {
 namespace {

@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-#include "cosim/error.h"
+#include "core/error.h"
 #include "networks/block_generator.h"
 
 namespace lidarad::networks {
