@@ -103,14 +103,7 @@ int main(int argc, char** argv) {
   sc_build->add_option("--seeds", sc_seeds, "seeds to build")->capture_default_str();
 
   lidarad::apps::ImportCommand imp;
-  auto* im = app.add_subcommand("import", "import a real road network as a SUMO net plus a scenario YAML");
-  im->add_option("kind", imp.kind, "osm | opendrive | scenarionet")->required()->check(CLI::IsMember({"osm", "opendrive", "scenarionet"}));
-  im->add_option("input", imp.input, "OSM / OpenDRIVE file, or a ScenarioNet .pkl or dataset folder")->required();
-  im->add_option("--out", imp.out_dir, "output folder for the net, the scenario YAML and tracks")->required();
-  im->add_option("--name", imp.name, "scenario name (default: from the file name)");
-  im->add_option("--from", imp.from_edge, "route start edge (default: the longest drivable route found)");
-  im->add_option("--to", imp.to_edge, "route end edge");
-  im->add_flag("--reactive", imp.reactive, "scenarionet: hand moving log vehicles to SUMO's IDM");
+  auto* im = lidarad::apps::add_import_command(&app, &imp);
 
   CLI11_PARSE(app, argc, argv);
   try {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "apps/scenario_loader.h"
@@ -89,13 +90,52 @@ int scenarios_build(const std::string& file, const std::vector<uint64_t>& seeds)
   return 0;
 }
 
+CLI::App* add_import_command(CLI::App* app, ImportCommand* c) {
+  networks::ImportOptions& o = c->options;
+  auto* im = app->add_subcommand("import", "import a real road network as a SUMO net plus a scenario YAML "
+                                           "(docs/importers.md)");
+  im->add_option("kind", c->kind, "osm | opendrive | scenarionet")->required()->check(CLI::IsMember({"osm", "opendrive", "scenarionet"}));
+  im->add_option("input", c->input, "OSM / OpenDRIVE file, or a ScenarioNet .pkl or dataset folder")->required();
+  im->add_option("--out", o.out_dir, "output folder for the net, the scenario YAML and tracks")->required();
+  im->add_option("--name", o.name, "scenario name [a-z0-9_]+ (default: from the file name; a ScenarioNet folder: a prefix)");
+  im->add_option("--from", o.from_edge, "route start edge (with --to; default: an automatic route)");
+  im->add_option("--to", o.to_edge, "route end edge (with --from)");
+  auto* route = im->add_option_group("route and horizon", "OSM / OpenDRIVE");
+  route->add_option("--route-sources", o.route_sample_sources, "automatic route: Dijkstra from at most this many source edges")->capture_default_str();
+  const std::map<std::string, networks::RouteFit> fits{{"fits-horizon", networks::RouteFit::kRouteFitsHorizon},
+                                                      {"from-route", networks::RouteFit::kHorizonFromRoute}};
+  route->add_option("--route-fit", o.route_fit, "fits-horizon: the longest route the horizon covers at --planning-speed; "
+                                               "from-route: the longest route, horizon from its length")
+      ->transform(CLI::CheckedTransformer(fits).description(""))->type_name("{fits-horizon,from-route}")->default_str("fits-horizon");
+  route->add_option("--horizon", o.horizon_steps, "task.horizon in env steps of 0.1 s (with --route-fit fits-horizon)")->capture_default_str();
+  route->add_option("--planning-speed", o.planning_speed_mps, "m/s a driver keeps over a route (sizes route or horizon)")->capture_default_str();
+  route->add_option("--min-turn-radius", o.min_turn_radius_m, "m, routes avoid sharper edges and junction turns (0: no limit)")->capture_default_str();
+  route->add_option("--min-edge-length", o.min_route_edge_length_m, "m, routes use no shorter edge (0: every edge)")->capture_default_str();
+  route->add_option("--min-end-edge-length", o.min_end_edge_length_m, "m, an automatic route starts and ends on edges at least this long")->capture_default_str();
+  route->add_option("--spawn-position", o.spawn_position_m, "m from the start of the first route edge")->capture_default_str();
+  auto* geometry = im->add_option_group("geometry", "netconvert and the net's shape");
+  geometry->add_option("--smooth-min-turn", o.smooth_min_turn_deg, "deg, OSM / OpenDRIVE: vertices turning more become arcs (<= 0: off)")->capture_default_str();
+  geometry->add_option("--junction-radius", o.junction_corner_radius_m, "m, OSM / OpenDRIVE: netconvert --default.junctions.radius")->capture_default_str();
+  const std::map<std::string, networks::TrafficSide> sides{{"auto", networks::TrafficSide::kAuto},
+                                                          {"right", networks::TrafficSide::kRight},
+                                                          {"left", networks::TrafficSide::kLeft}};
+  geometry->add_option("--traffic-side", o.traffic_side, "auto | right | left (left: netconvert --lefthand)")
+      ->transform(CLI::CheckedTransformer(sides).description(""))->type_name("{auto,right,left}")->default_str("auto");
+  geometry->add_option("--lane-width", o.default_lane_width_m, "m, ScenarioNet: lane width where the log gives none")->capture_default_str();
+  geometry->add_option("--junction-half-size", o.junction_half_size_m, "m, ScenarioNet: square junction shapes (<= 0: netconvert's)")->capture_default_str();
+  auto* log = im->add_option_group("scenarionet", "log scenarios");
+  log->add_flag("--reactive", o.reactive_traffic, "hand moving log vehicles to SUMO's IDM (traffic.reactive)");
+  log->add_option("--min-sdc-moving-dist", o.min_sdc_moving_dist_m, "m, refuse logs whose SDC moves less (0: import every log)")->capture_default_str();
+  log->add_option("--max-lateral-dist", o.max_lateral_dist_m, "m, task.max_lateral_dist written to the YAML")->capture_default_str();
+  log->add_option("--success-rc", o.success_route_completion, "task.success_route_completion written to the YAML, (0, 1]")->capture_default_str();
+  log->add_option("--python", o.python, "interpreter for networks/scenarionet_reader.py (needs numpy)")->capture_default_str();
+  log->add_option("--reader-script", o.reader_script, "the reader script (default: the source tree's)");
+  im->add_flag("--keep-intermediate", o.keep_intermediate, "keep netconvert's inputs and log in <out>/<name>.import/");
+  return im;
+}
+
 int run_import(const ImportCommand& c) {
-  networks::ImportOptions o;
-  o.out_dir = c.out_dir;
-  o.name = c.name;
-  o.from_edge = c.from_edge;
-  o.to_edge = c.to_edge;
-  o.reactive_traffic = c.reactive;
+  const networks::ImportOptions& o = c.options;
   std::vector<networks::ImportResult> results;
   if (c.kind == "osm") results.push_back(networks::import_osm(c.input, o));
   else if (c.kind == "opendrive") results.push_back(networks::import_opendrive(c.input, o));

@@ -4,6 +4,10 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
+#include "networks/importers.h"
+
 namespace lidarad::apps {
 
 /// Lists the scenario files in `dir` with their one-line descriptions.
@@ -14,16 +18,16 @@ int scenarios_show(const std::string& file, const std::vector<uint64_t>& seeds);
 /// Builds (and caches) the nets of a scenario for the given seeds, printing timing and cache hits.
 int scenarios_build(const std::string& file, const std::vector<uint64_t>& seeds);
 
-/// What `lidarad import` takes.
+/// What `lidarad import` takes: the kind, the input and every importer option.
 struct ImportCommand {
-  std::string kind;       ///< osm | opendrive | scenarionet
-  std::string input;      ///< file (or ScenarioNet folder)
-  std::string out_dir;    ///< where the net, scenario YAML (and tracks) go
-  std::string name;       ///< scenario name ("" = from the file name)
-  std::string from_edge;  ///< route start ("" = automatic)
-  std::string to_edge;    ///< route end ("" = automatic)
-  bool reactive = false;  ///< scenarionet: hand moving log cars to SUMO's IDM
+  std::string kind;                ///< osm | opendrive | scenarionet
+  std::string input;               ///< file (or ScenarioNet folder)
+  networks::ImportOptions options;  ///< the importer's options (networks/importers.h), defaults kept
 };
+
+/// Adds the `import` subcommand to `app`: one command-line option per ImportOptions field,
+/// writing into `command`; --help shows each with its default.
+CLI::App* add_import_command(CLI::App* app, ImportCommand* command);
 
 /// Runs an importer and prints what it made.
 int run_import(const ImportCommand& command);
