@@ -13,12 +13,19 @@ import numpy as np
 import lidarad
 
 
+def inside_step(env):
+    p = env.profile
+    return p["physics"] + p["traffic"] + p["sensors"] + p["task"]
+
+
 def run(env, policy, steps, seed0, rng):
-    done_steps, step_time, seed = 0, 0.0, seed0
+    """Env steps/s of `policy` (None: uniform random actions) and the share of that wall-clock
+    time spent inside the C++ DrivingEnv::step (the rest: the binding, the policy, the loop)."""
+    done_steps, step_time, seed, inside = 0, 0.0, seed0, 0.0
     while done_steps < steps:
         obs, _ = env.reset(seed=seed)
         seed += 1
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), inside_step(env)
         while done_steps < steps:
             action = policy.act(obs) if policy is not None else rng.uniform(-1.0, 1.0, 2)
             obs, _, terminated, truncated, _ = env.step(action)
@@ -26,7 +33,8 @@ def run(env, policy, steps, seed0, rng):
             if terminated or truncated:
                 break
         step_time += time.perf_counter() - t0
-    return done_steps / step_time
+        inside += inside_step(env) - c0
+    return done_steps / step_time, inside / step_time
 
 
 def main():
@@ -41,9 +49,10 @@ def main():
         idm = lidarad.IdmMobilPolicy(env)
         for r in range(args.first_repeat, args.first_repeat + args.repeats):
             rng = np.random.default_rng(r)
-            a = run(env, idm, args.steps, 1000 + 100 * r, rng)
-            b = run(env, None, args.steps, 5000 + 100 * r, rng)
-            print(f"repeat {r}: python idm-mobil {a:.0f} steps/s, python random {b:.0f} steps/s", flush=True)
+            a, a_in = run(env, idm, args.steps, 1000 + 100 * r, rng)
+            b, b_in = run(env, None, args.steps, 5000 + 100 * r, rng)
+            print(f"repeat {r}: python idm-mobil {a:.0f} steps/s, python random {b:.0f} steps/s; "
+                  f"share of the time inside DrivingEnv::step: idm-mobil {a_in:.3f}, random {b_in:.3f}", flush=True)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Env steps/s through the Python binding against build/bench/bench_env (C++), in one run and
 # interleaved (C++ repeat, Python repeat, ...) so that both see the same machine load; prints each
-# pair and the median Python/C++ ratios (issue 15's target: >= 0.9).
+# pair and the median Python/C++ ratios (issue 15's target: >= 0.9), and the share of the Python
+# loop's time spent inside the C++ DrivingEnv::step (measured in the Python process itself).
 #   bench/bench_python_env.sh [SCENARIO] [DENSITY] [STEPS] [REPEATS]
 #   defaults: scenarios/roundabout_net.yaml 0.2 5000 5
 set -euo pipefail
@@ -21,13 +22,14 @@ for ((r = 0; r < REPEATS; r++)); do
     sed -n 's/^repeat 0: idm-mobil \([0-9]*\) steps\/s, random \([0-9]*\) steps\/s.*/cpp \1 \2/p' >> "$out"
   /usr/bin/python3 bench/bench_python_env.py --scenario "$SCENARIO" --density "$DENSITY" --steps "$STEPS" \
       --repeats 1 --first-repeat 0 |
-    sed -n 's/.*python idm-mobil \([0-9]*\) steps\/s, python random \([0-9]*\) steps\/s/py \1 \2/p' >> "$out"
+    sed -n 's/.*python idm-mobil \([0-9]*\) steps\/s, python random \([0-9]*\) steps\/s.*idm-mobil \([0-9.]*\), random \([0-9.]*\)$/py \1 \2 \3 \4/p' >> "$out"
 done
 /usr/bin/python3 - "$out" "$SCENARIO" "$DENSITY" "$STEPS" <<'PY'
 import statistics, sys
 rows = [l.split() for l in open(sys.argv[1])]
-cpp = [(float(a), float(b)) for k, a, b in rows if k == "cpp"]
-py = [(float(a), float(b)) for k, a, b in rows if k == "py"]
+cpp = [(float(r[1]), float(r[2])) for r in rows if r[0] == "cpp"]
+py = [(float(r[1]), float(r[2])) for r in rows if r[0] == "py"]
+inside = [(float(r[3]), float(r[4])) for r in rows if r[0] == "py"]
 print(f"{sys.argv[2]}, density {sys.argv[3]}, {sys.argv[4]} steps per policy and repeat, {len(cpp)} pairs")
 print("pair  C++ idm  Py idm  ratio   C++ random  Py random  ratio")
 for i, (c, p) in enumerate(zip(cpp, py)):
@@ -35,4 +37,9 @@ for i, (c, p) in enumerate(zip(cpp, py)):
 ri = statistics.median(p[0] / c[0] for c, p in zip(cpp, py))
 rr = statistics.median(p[1] / c[1] for c, p in zip(cpp, py))
 print(f"median ratio Python/C++: idm-mobil {ri:.2f}, random {rr:.2f} (target >= 0.9)")
+# the same question inside one process, free of the load drifting between the two programs: the
+# share of the Python loop's wall-clock time spent inside the C++ step (the rest is the binding,
+# the Python policy or random draw, and the loop); bench_env's own loop adds its policy call only
+print("median share of the Python loop inside DrivingEnv::step: idm-mobil %.3f, random %.3f"
+      % (statistics.median(i[0] for i in inside), statistics.median(i[1] for i in inside)))
 PY

@@ -28,9 +28,11 @@ endforeach()
 
 set(LIDARAD_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/lidarad)
 file(GLOB LIDARAD_PYTHON_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-pybind11_add_module(lidarad_python_core MODULE ${LIDARAD_PYTHON_BINDING_SOURCES})
+# NO_EXTRAS: no link-time optimisation (one translation unit gains nothing from it, and the link
+# took longer); symbols hidden as pybind11 recommends
+pybind11_add_module(lidarad_python_core MODULE NO_EXTRAS ${LIDARAD_PYTHON_BINDING_SOURCES})
 set_target_properties(lidarad_python_core PROPERTIES OUTPUT_NAME _core
-  LIBRARY_OUTPUT_DIRECTORY ${LIDARAD_PYTHON_PACKAGE_DIR})
+  LIBRARY_OUTPUT_DIRECTORY ${LIDARAD_PYTHON_PACKAGE_DIR} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(lidarad_python_core PRIVATE lidarad_app_lib)
 target_compile_options(lidarad_python_core PRIVATE ${LIDARAD_WARNINGS})
 # only PyInit__core is exported: the static libraries' symbols stay inside the module

@@ -281,7 +281,18 @@ PYBIND11_MODULE(_core, m) {
                                const auto& p = e.env().state().ego_pose;
                                return py::make_tuple(p.x, p.y, p.heading);
                              })
-      .def_property_readonly("ego_speed", [](const CoreEnv& e) { return e.env().state().ego_speed; });
+      .def_property_readonly("ego_speed", [](const CoreEnv& e) { return e.env().state().ego_speed; })
+      .def_property_readonly("profile", [](const CoreEnv& e) {
+        // wall-clock seconds inside DrivingEnv::step since the env was made, per part (StepProfile)
+        const auto& p = e.env().profile();
+        py::dict d;
+        d["physics"] = p.physics;
+        d["traffic"] = p.traffic;
+        d["sensors"] = p.sensors;
+        d["task"] = p.task;
+        d["steps"] = p.steps;
+        return d;
+      });
 
   py::class_<CorePolicy>(m, "CorePolicy")
       .def("act", &CorePolicy::act, py::arg("obs"))

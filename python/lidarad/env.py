@@ -180,6 +180,12 @@ class LidaradEnv(_Base):
         """The ego's forward speed after the last step, m/s."""
         return self._core.ego_speed
 
+    @property
+    def profile(self):
+        """Wall-clock seconds spent inside the C++ step since make(), per part: physics, traffic,
+        sensors, task; and steps, the number of steps profiled (cosim::StepProfile)."""
+        return self._core.profile
+
     def __enter__(self):
         return self
 
