@@ -6,9 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #ifdef LIDARAD_WITH_MODEL
-#include <torch/torch.h>
-
-#include "model/wm_nn.h"
+#include "model/process_settings.h"
 #endif
 
 #include "apps/eval.h"
@@ -108,19 +106,14 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (threads < 1) throw lidarad::InputError("--threads must be >= 1");
+    // process-wide settings, once, before any agent or env exists (model/process_settings.h)
 #ifdef LIDARAD_WITH_MODEL
-    torch::set_num_threads(threads);
+    lidarad::model::ProcessSettings process;
+    process.threads = threads;
+    lidarad::model::apply_process_settings(process);
+#else
+    lidarad::set_openblas_threads(threads);
 #endif
-    // OpenBLAS keeps its own thread pool, which LibTorch's setting does not reach; its idle
-    // threads spin (sched_yield) and took half the CPU of a SAC run here. Size it the same way,
-    // except when the world models' large products run on oneDNN (on LibTorch's OpenMP pool):
-    // then OpenBLAS only serves small products and one thread of its own is fastest
-    // (docs/world-model.md, "Threads and speed").
-    int blas_threads = threads;
-#ifdef LIDARAD_WITH_MODEL
-    if (lidarad::model::wm::dnnl_linear()) blas_threads = 1;
-#endif
-    lidarad::set_openblas_threads(blas_threads);
     if (ev->parsed()) {
       if (*seed_opt) eval.seed = eval_seed;
       if (*density_opt) eval.density = eval_density;

@@ -1,5 +1,7 @@
 #include "apps/train.h"
 
+#include "core/options_yaml.h"
+
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -109,19 +111,16 @@ TrainResult run_train(const TrainOptions& given) {
     // a resumed run takes its settings from its own config.yaml; --steps may extend it
     const fs::path cfg = fs::path(o.resume) / "config.yaml";
     if (!fs::exists(cfg)) throw InputError(o.resume + ": not a training run (no config.yaml)");
-    stored = YAML::LoadFile(cfg.string());
-    const auto t = stored["train"];
+    try {
+      stored = YAML::LoadFile(cfg.string());
+      read_options(stored["train"], cfg.string() + ": train", &o);
+    } catch (const YAML::Exception& e) {
+      throw InputError(at_location(cfg.string(), e.mark.line + 1, "malformed YAML: " + e.msg));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
+    }
     o.out = o.resume;
-    o.agent = t["agent"].as<std::string>();
-    o.scenario = t["scenario"].as<std::string>();
-    o.seed = t["seed"].as<uint64_t>();
-    if (t["density"]) o.density = t["density"].as<double>();
-    o.eval_every = t["eval_every"].as<long long>();
-    o.eval_episodes = t["eval_episodes"].as<int>();
-    o.eval_stochastic = t["eval_stochastic"].as<bool>(false);
-    o.checkpoint_every = t["checkpoint_every"].as<long long>();
-    o.log_every = t["log_every"].as<long long>();
-    if (!given.steps_given) o.steps = t["steps"].as<long long>();
+    if (given.steps_given) o.steps = given.steps;
   }
   // validate everything before anything is written
   const auto names = agent_names();
@@ -171,18 +170,9 @@ TrainResult run_train(const TrainOptions& given) {
     st.next_checkpoint = o.checkpoint_every;
     st.next_log = o.log_every;
     YAML::Node config;
-    config["train"]["agent"] = o.agent;
-    config["train"]["scenario"] = fs::absolute(o.scenario).string();
-    config["train"]["steps"] = o.steps;
-    config["train"]["seed"] = o.seed;
-    if (o.density) config["train"]["density"] = *o.density;
-    config["train"]["eval_every"] = o.eval_every;
-    config["train"]["eval_episodes"] = o.eval_episodes;
-    config["train"]["eval_stochastic"] = o.eval_stochastic;
-    config["train"]["checkpoint_every"] = o.checkpoint_every;
-    config["train"]["log_every"] = o.log_every;
-    config["train"]["device"] = o.device;
-    config["train"]["backend"] = cosim::to_string(o.env.backend);
+    TrainOptions stored_options = o;
+    stored_options.scenario = fs::absolute(o.scenario).string();
+    config["train"] = options_to_yaml(stored_options);
     config["scenario"]["name"] = spec.name;
     config["scenario"]["density"] = spec.density;
     config["scenario"]["horizon"] = spec.horizon;
@@ -326,8 +316,9 @@ TrainResult run_train(const TrainOptions& given) {
       recent_returns.pop_front();
       recent_success.pop_front();
     }
-    // evaluations and checkpoints happen between episodes
-    if (st.env_steps >= st.next_eval && st.env_steps < o.steps) {
+    // evaluations and checkpoints happen between episodes; a stop signal skips the evaluation
+    // (minutes of episodes) and goes straight to the checkpoint
+    if (st.env_steps >= st.next_eval && st.env_steps < o.steps && g_stop_signal == 0) {
       run_evaluation();
       st.next_eval += o.eval_every > 0 ? o.eval_every : o.steps;
     }

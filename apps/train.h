@@ -7,6 +7,11 @@
 
 #include "cosim/driving_env.h"
 
+namespace lidarad::cosim {
+/// `backend: libsumo | traci` for the option reader (core/options_yaml.h).
+inline void option_from_string(const std::string& name, BackendKind* out) { *out = parse_backend_kind(name); }
+}  // namespace lidarad::cosim
+
 namespace lidarad::apps {
 
 /// Everything `lidarad train` takes. Defaults are the documented ones (docs/training.md).
@@ -31,6 +36,25 @@ struct TrainOptions {
   std::string device = "cpu";        ///< cpu | cuda
   cosim::EnvOptions env;             ///< backend, LiDAR options
   bool progress = true;              ///< print progress lines
+
+  /// The field list (core/options_yaml.h) of what a run stores in the `train:` section of its
+  /// config.yaml and `--resume` reads back (the scenario as an absolute path; density "auto" =
+  /// the scenario's own).
+  template <class Self, class Visitor>
+  static void fields(Self& o, Visitor& v) {
+    v("agent", o.agent);
+    v("scenario", o.scenario);
+    v("steps", o.steps);
+    v("seed", o.seed);
+    v("density", o.density);
+    v("eval_every", o.eval_every);
+    v("eval_episodes", o.eval_episodes);
+    v("eval_stochastic", o.eval_stochastic);
+    v("checkpoint_every", o.checkpoint_every);
+    v("log_every", o.log_every);
+    v("device", o.device);
+    v("backend", o.env.backend);
+  }
 };
 
 /// What a finished (or interrupted) run reached.

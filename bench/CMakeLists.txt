@@ -8,7 +8,7 @@ foreach(src ${bench_sources})
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${LIDARAD_WARNINGS})
   if(name MATCHES "^bench_model_")
-    target_link_libraries(${name} PRIVATE lidarad_model)
+    target_link_libraries(${name} PRIVATE lidarad_app_lib)  # app_lib carries lidarad_model
   else()
     target_link_libraries(${name} PRIVATE lidarad_app_lib)
   endif()

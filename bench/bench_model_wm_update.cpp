@@ -19,8 +19,8 @@
 #include <CLI/CLI.hpp>
 #include <torch/csrc/autograd/profiler_legacy.h>
 
-#include "core/blas_threads.h"
 #include "model/lidar_ad_agent.h"
+#include "model/process_settings.h"
 #include "model/wm_agent.h"
 
 namespace {
@@ -69,15 +69,16 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "torch::set_num_threads (0: leave LibTorch's default)");
   app.add_option("--profile", profile, "write a chrome trace of one extra update to this file");
   app.add_option("--blas-threads", blas_threads,
-                 "openblas_set_num_threads (0: leave OpenBLAS as OPENBLAS_NUM_THREADS or its default set it)");
+                 "openblas_set_num_threads (0: as lidarad: 1 with --linear dnnl, else --threads)");
   app.add_option("--linear", linear_backend, "linear layers through dnnl (oneDNN sgemm) or torch (OpenBLAS)")
       ->check(CLI::IsMember({"dnnl", "torch"}));
   CLI11_PARSE(app, argc, argv);
-  if (threads > 0) torch::set_num_threads(threads);
   lidarad::model::wm::set_dnnl_linear(linear_backend == "dnnl");
-  if (blas_threads > 0) {
-    lidarad::set_openblas_threads(blas_threads);
-  }
+  // as `lidarad` does at program start (denormals flushed, malloc tuned)
+  lidarad::model::ProcessSettings process;
+  process.threads = threads > 0 ? threads : torch::get_num_threads();
+  process.blas_threads = blas_threads;
+  lidarad::model::apply_process_settings(process);
   o.size = "bench";
   o.replay_capacity = std::max<int64_t>(o.batch * o.length * 2, 4096);
 

@@ -8,7 +8,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <ATen/CPUGeneratorImpl.h>
 
 namespace lidarad::model {
 
@@ -76,20 +75,6 @@ void read_rng(torch::serialize::InputArchive& archive, const std::string& key, s
   std::istringstream is(tensor_to_string(t));
   is >> *rng;
   if (!is) throw std::runtime_error("checkpoint: corrupt RNG state under key '" + key + "'");
-}
-
-void write_torch_rng(torch::serialize::OutputArchive& archive, const std::string& key) {
-  auto gen = at::detail::getDefaultCPUGenerator();
-  std::lock_guard<std::mutex> lock(gen.mutex());
-  archive.write(key, gen.get_state());
-}
-
-void read_torch_rng(torch::serialize::InputArchive& archive, const std::string& key) {
-  torch::Tensor state;
-  archive.read(key, state);
-  auto gen = at::detail::getDefaultCPUGenerator();
-  std::lock_guard<std::mutex> lock(gen.mutex());
-  gen.set_state(state);
 }
 
 void write_counter(torch::serialize::OutputArchive& archive, const std::string& key, int64_t value) {

@@ -28,10 +28,6 @@ void write_rng(torch::serialize::OutputArchive& archive, const std::string& key,
 /// Restores a std::mt19937_64 stored by write_rng.
 void read_rng(torch::serialize::InputArchive& archive, const std::string& key, std::mt19937_64* rng);
 
-/// Stores / restores LibTorch's default CPU generator state under `key`.
-void write_torch_rng(torch::serialize::OutputArchive& archive, const std::string& key);
-void read_torch_rng(torch::serialize::InputArchive& archive, const std::string& key);
-
 /// Stores / restores a signed 64-bit counter under `key`.
 void write_counter(torch::serialize::OutputArchive& archive, const std::string& key, int64_t value);
 int64_t read_counter(torch::serialize::InputArchive& archive, const std::string& key);

@@ -29,15 +29,15 @@ struct ArcOptions {
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
 
-  /// Visits every field as (name, reference) for YAML reading and writing (lidar_ad_options.h).
-  template <class Visitor>
-  void visit(Visitor& v) {
-    v("horizon", horizon);
-    v("temperature", temperature);
-    v("loss_scale", loss_scale);
-    v("detach_target", detach_target);
-    v("sample_prior", sample_prior);
-    v("max_starts", max_starts);
+  /// The field list (core/options_yaml.h; YAML layout in lidar_ad_options.h).
+  template <class Self, class Visitor>
+  static void fields(Self& o, Visitor& v) {
+    v("horizon", o.horizon);
+    v("temperature", o.temperature);
+    v("loss_scale", o.loss_scale);
+    v("detach_target", o.detach_target);
+    v("sample_prior", o.sample_prior);
+    v("max_starts", o.max_starts);
   }
 };
 

@@ -46,19 +46,19 @@ struct DlirOptions {
   /// A copy with units = 0 replaced by `default_units` (the world model's units).
   DlirOptions resolved(int64_t default_units) const;
 
-  /// Visits every field as (name, reference) for YAML reading and writing (lidar_ad_options.h).
-  template <class Visitor>
-  void visit(Visitor& v) {
-    v("units", units);
-    v("encoder_layers", encoder_layers);
-    v("interaction_layers", interaction_layers);
-    v("fuse_layers", fuse_layers);
-    v("proj_dim", proj_dim);
-    v("lambda_off", lambda_off);
-    v("loss_scale", loss_scale);
-    v("detach_embedding", detach_embedding);
-    v("detach_weights", detach_weights);
-    v("std_eps", std_eps);
+  /// The field list (core/options_yaml.h; YAML layout in lidar_ad_options.h).
+  template <class Self, class Visitor>
+  static void fields(Self& o, Visitor& v) {
+    v("units", o.units);
+    v("encoder_layers", o.encoder_layers);
+    v("interaction_layers", o.interaction_layers);
+    v("fuse_layers", o.fuse_layers);
+    v("proj_dim", o.proj_dim);
+    v("lambda_off", o.lambda_off);
+    v("loss_scale", o.loss_scale);
+    v("detach_embedding", o.detach_embedding);
+    v("detach_weights", o.detach_weights);
+    v("std_eps", o.std_eps);
   }
 };
 

@@ -27,6 +27,15 @@ struct LidarAdOptions {
   RawmOptions rawm;  ///< residual actor and action embedding (eqs. 21-31)
   ArcOptions arc;    ///< ARC-CL (eqs. 35-38)
 
+  /// The field list (core/options_yaml.h): one nested map per part.
+  template <class Self, class Visitor>
+  static void fields(Self& o, Visitor& v) {
+    v("risk", o.risk);
+    v("dlir", o.dlir);
+    v("rawm", o.rawm);
+    v("arc", o.arc);
+  }
+
   /// Validates every sub-struct; throws std::invalid_argument naming the bad field.
   void validate() const;
 };

@@ -27,13 +27,13 @@ struct RawmOptions {
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
 
-  /// Visits every field as (name, reference) for YAML reading and writing (lidar_ad_options.h).
-  template <class Visitor>
-  void visit(Visitor& v) {
-    v("eps", eps);
-    v("max_residual", max_residual);
-    v("act_embed_units", act_embed_units);
-    v("act_embed_layers", act_embed_layers);
+  /// The field list (core/options_yaml.h; YAML layout in lidar_ad_options.h).
+  template <class Self, class Visitor>
+  static void fields(Self& o, Visitor& v) {
+    v("eps", o.eps);
+    v("max_residual", o.max_residual);
+    v("act_embed_units", o.act_embed_units);
+    v("act_embed_layers", o.act_embed_layers);
   }
 };
 

@@ -48,6 +48,11 @@ std::string to_string(RiskBlockNormalisation n);
 /// Parse the names to_string writes; throw std::invalid_argument listing the valid names.
 CurvatureSource curvature_source_from_string(const std::string& s);
 RiskBlockNormalisation risk_block_normalisation_from_string(const std::string& s);
+/// The same for the option reader (core/options_yaml.h).
+inline void option_from_string(const std::string& s, CurvatureSource* out) { *out = curvature_source_from_string(s); }
+inline void option_from_string(const std::string& s, RiskBlockNormalisation* out) {
+  *out = risk_block_normalisation_from_string(s);
+}
 
 /// Every constant of the descriptor, with its unit. Defaults are spec/lidar-ad-method.md's, except
 /// where the observation forces a choice (v_ref_kmh, e_max_m, nav_radius_scale_m; see docs/lidar-ad.md).
@@ -80,31 +85,31 @@ struct RiskOptions {
   /// weights non-negative with sum 1 within 1e-6, curvature_checkpoint 0 or 1).
   void validate() const;
 
-  /// Visits every field as (name, reference) for YAML reading and writing (lidar_ad_options.h).
-  template <class Visitor>
-  void visit(Visitor& v) {
-    v("sigma_l_m", sigma_l_m);
-    v("lidar_range_m", lidar_range_m);
-    v("e_max_m", e_max_m);
-    v("lateral_half_range_m", lateral_half_range_m);
-    v("kappa_max_per_m", kappa_max_per_m);
-    v("curvature_source", curvature_source);
-    v("curvature_checkpoint", curvature_checkpoint);
-    v("nav_radius_scale_m", nav_radius_scale_m);
-    v("nav_point_range_m", nav_point_range_m);
-    v("straight_threshold", straight_threshold);
-    v("v_ref_kmh", v_ref_kmh);
-    v("v_max_kmh", v_max_kmh);
-    v("obs_max_speed_kmh", obs_max_speed_kmh);
-    v("speed_eps_kmh", speed_eps_kmh);
-    v("delta_max", delta_max);
-    v("a_max", a_max);
-    v("block_normalisation", block_normalisation);
-    v("norm_eps", norm_eps);
-    v("skip_range", skip_range);
-    v("w_lidar", w_lidar);
-    v("w_nav", w_nav);
-    v("w_ego", w_ego);
+  /// The field list (core/options_yaml.h; YAML layout in lidar_ad_options.h).
+  template <class Self, class Visitor>
+  static void fields(Self& o, Visitor& v) {
+    v("sigma_l_m", o.sigma_l_m);
+    v("lidar_range_m", o.lidar_range_m);
+    v("e_max_m", o.e_max_m);
+    v("lateral_half_range_m", o.lateral_half_range_m);
+    v("kappa_max_per_m", o.kappa_max_per_m);
+    v("curvature_source", o.curvature_source);
+    v("curvature_checkpoint", o.curvature_checkpoint);
+    v("nav_radius_scale_m", o.nav_radius_scale_m);
+    v("nav_point_range_m", o.nav_point_range_m);
+    v("straight_threshold", o.straight_threshold);
+    v("v_ref_kmh", o.v_ref_kmh);
+    v("v_max_kmh", o.v_max_kmh);
+    v("obs_max_speed_kmh", o.obs_max_speed_kmh);
+    v("speed_eps_kmh", o.speed_eps_kmh);
+    v("delta_max", o.delta_max);
+    v("a_max", o.a_max);
+    v("block_normalisation", o.block_normalisation);
+    v("norm_eps", o.norm_eps);
+    v("skip_range", o.skip_range);
+    v("w_lidar", o.w_lidar);
+    v("w_nav", o.w_nav);
+    v("w_ego", o.w_ego);
   }
 };
 

@@ -156,6 +156,30 @@ void with_seeded_default_generator(uint64_t seed, const std::function<void()>& i
   gen.set_state(saved);
 }
 
+GeneratorScope::GeneratorScope(at::Generator& gen) : gen_(gen) {
+  auto def = at::detail::getDefaultCPUGenerator();
+  torch::Tensor own;
+  {
+    std::lock_guard<std::mutex> lock(gen_.mutex());
+    own = gen_.get_state();
+  }
+  std::lock_guard<std::mutex> lock(def.mutex());
+  saved_ = def.get_state();
+  def.set_state(own);
+}
+
+GeneratorScope::~GeneratorScope() {
+  auto def = at::detail::getDefaultCPUGenerator();
+  torch::Tensor advanced;
+  {
+    std::lock_guard<std::mutex> lock(def.mutex());
+    advanced = def.get_state();
+    def.set_state(saved_);
+  }
+  std::lock_guard<std::mutex> lock(gen_.mutex());
+  gen_.set_state(advanced);
+}
+
 bool gradients_finite(const std::vector<torch::Tensor>& parameters) {
   for (const auto& p : parameters) {
     const auto& g = p.grad();
@@ -202,19 +226,6 @@ void read_optimizer(torch::serialize::InputArchive& archive, const std::string& 
   torch::serialize::InputArchive sub;
   if (!archive.try_read(key, sub)) throw std::runtime_error("checkpoint: missing optimiser state '" + key + "'");
   optimizer.load(sub);
-}
-
-void reject_unknown_yaml_keys(const YAML::Node& node, const std::vector<std::string>& known, const std::string& what) {
-  if (!node || node.IsNull()) return;
-  if (!node.IsMap()) throw std::invalid_argument(what + ": expected a YAML map of options");
-  for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
-    if (std::find(known.begin(), known.end(), key) == known.end()) {
-      std::string list;
-      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw std::invalid_argument(what + ": unknown key '" + key + "' (known keys: " + list + ")");
-    }
-  }
 }
 
 }  // namespace lidarad::model

@@ -1,5 +1,5 @@
 // Pieces shared by the model-free baselines (SAC, PPO): MLP builder, running observation
-// statistics, target-network updates, device parsing, gradient checks and YAML helpers.
+// statistics, target-network updates, device parsing, gradient checks.
 #pragma once
 
 #include <cstdint>
@@ -12,9 +12,7 @@
 #include <vector>
 
 #include <torch/torch.h>
-#include <yaml-cpp/yaml.h>
 
-#include "core/yaml_number.h"
 
 namespace lidarad::model {
 
@@ -97,6 +95,23 @@ torch::Device parse_device(const std::string& name);
 /// disturb other users of the default generator.
 void with_seeded_default_generator(uint64_t seed, const std::function<void()>& init);
 
+/// For its lifetime, code that draws from LibTorch's default CPU generator (torch::randn,
+/// Tensor::normal_, multinomial, parameter init, ...) draws from `gen` instead: the default
+/// generator takes gen's state on entry; on exit gen keeps the advanced state and the default
+/// generator gets its own back. So an agent's random stream is its own, and neither its seed nor
+/// its draws touch the process's (model/process_settings.h). Not reentrant for one `gen`.
+class GeneratorScope {
+ public:
+  explicit GeneratorScope(at::Generator& gen);
+  ~GeneratorScope();
+  GeneratorScope(const GeneratorScope&) = delete;
+  GeneratorScope& operator=(const GeneratorScope&) = delete;
+
+ private:
+  at::Generator& gen_;
+  torch::Tensor saved_;  ///< the default generator's state on entry
+};
+
 /// True when every defined gradient of `parameters` is finite.
 bool gradients_finite(const std::vector<torch::Tensor>& parameters);
 
@@ -111,107 +126,5 @@ void read_module(torch::serialize::InputArchive& archive, const std::string& key
 void write_optimizer(torch::serialize::OutputArchive& archive, const std::string& key,
                      const torch::optim::Optimizer& optimizer);
 void read_optimizer(torch::serialize::InputArchive& archive, const std::string& key, torch::optim::Optimizer& optimizer);
-
-/// Throws std::invalid_argument("<what>: unknown key '<k>' (known keys: ...)") for the first key of
-/// map `node` that is not in `known`; also throws when `node` is neither null nor a map.
-void reject_unknown_yaml_keys(const YAML::Node& node, const std::vector<std::string>& known, const std::string& what);
-
-/// Reads `node[key]` into `*value` when present; a conversion failure becomes
-/// std::invalid_argument naming `what` and `key`.
-template <typename T>
-void read_yaml_value(const YAML::Node& node, const std::string& key, const std::string& what, T* value) {
-  const YAML::Node child = node[key];
-  if (!child) return;
-  try {
-    *value = child.as<T>();
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(what + ": cannot read key '" + key + "': " + e.what());
-  }
-}
-
-/// Reads the fields that an options struct lists in `static void fields(Self&, Visitor&)` (one
-/// `v("key", self.member)` call per field) from a YAML map: absent keys keep their values, a value
-/// of the wrong type throws as read_yaml_value does. `std::optional<double>` fields accept "auto"
-/// (unset) or a number.
-class YamlFieldReader {
- public:
-  YamlFieldReader(const YAML::Node& node, std::string what) : node_(node), what_(std::move(what)) {}
-  template <typename T>
-  void operator()(const char* key, T& field) {
-    read_yaml_value(node_, key, what_, &field);
-  }
-  void operator()(const char* key, std::optional<double>& field) {
-    const YAML::Node child = node_[key];
-    if (!child) return;
-    if (child.IsScalar() && child.Scalar() == "auto") {
-      field.reset();
-      return;
-    }
-    double v = 0.0;
-    read_yaml_value(node_, key, what_, &v);
-    field = v;
-  }
-
- private:
-  YAML::Node node_;
-  std::string what_;
-};
-
-/// Writes the visited fields into a YAML map, in the order the struct lists them
-/// (an unset `std::optional<double>` as "auto").
-class YamlFieldWriter {
- public:
-  template <typename T>
-  void operator()(const char* key, const T& field) {
-    node_[key] = field;
-  }
-  void operator()(const char* key, const double& field) { node_[key] = shortest_double(field); }
-  void operator()(const char* key, const std::optional<double>& field) {
-    if (field)
-      node_[key] = shortest_double(*field);
-    else
-      node_[key] = "auto";
-  }
-  const YAML::Node& node() const { return node_; }
-
- private:
-  YAML::Node node_;
-};
-
-/// The keys an options struct visits, in order.
-class YamlFieldKeys {
- public:
-  template <typename T>
-  void operator()(const char* key, const T&) {
-    keys_.emplace_back(key);
-  }
-  const std::vector<std::string>& keys() const { return keys_; }
-
- private:
-  std::vector<std::string> keys_;
-};
-
-/// Options of type O from a YAML map: unknown keys are rejected (naming `what` and the known
-/// keys), absent keys keep O's defaults, and the result is validated. Null gives the defaults.
-template <class O>
-O options_from_yaml(const YAML::Node& node, const std::string& what) {
-  O o;
-  YamlFieldKeys keys;
-  O::fields(o, keys);
-  reject_unknown_yaml_keys(node, keys.keys(), what);
-  if (!node || node.IsNull()) return o;
-  YamlFieldReader reader(node, what);
-  O::fields(o, reader);
-  o.validate();
-  return o;
-}
-
-/// Every field of `o` as a YAML map, in the order O lists them.
-template <class O>
-YAML::Node options_to_yaml(const O& o) {
-  YamlFieldWriter writer;
-  O::fields(o, writer);
-  return writer.node();
-}
 
 }  // namespace lidarad::model

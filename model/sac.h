@@ -14,6 +14,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "core/observation_spec.h"
+#include "core/options_yaml.h"
 #include "model/agent.h"
 #include "model/model_free_util.h"
 
@@ -54,7 +55,7 @@ struct SacOptions {
   YAML::Node to_yaml() const;
 
   /// Calls v(key, field) for every field, in the YAML order; the one list that from_yaml, to_yaml
-  /// and the unknown-key check use (model_free_util.h, options_from_yaml).
+  /// and the unknown-key check use (core/options_yaml.h).
   template <class Self, class Visitor>
   static void fields(Self& o, Visitor& v) {
     v("hidden_sizes", o.hidden_sizes);

@@ -6,12 +6,13 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
 #include <stdexcept>
 
+#include <ATen/CPUGeneratorImpl.h>
+
+#include "core/options_yaml.h"
 #include "model/checkpoint.h"
+#include "model/model_free_util.h"
 
 namespace lidarad::model::wm {
 
@@ -82,19 +83,15 @@ WorldModelAgent::WorldModelAgent(const ObservationSpec& spec, const WorldModelOp
       hooks_(std::move(hooks)),
       device_(resolve_device(options.device)),
       replay_(replay_options(options, spec)),
-      retnorm_(options.retnorm_rate) {
+      retnorm_(options.retnorm_rate),
+      gen_(at::make_generator<at::CPUGeneratorImpl>(options.seed)) {
   options_.validate();
   if (spec.dim() <= 0 || spec.action_dim <= 0) {
     throw std::invalid_argument("WorldModelAgent: the observation spec needs groups and action_dim > 0");
   }
-  if (options_.flush_denormal) at::globalContext().setFlushDenormal(true);
-#ifdef __GLIBC__
-  if (options_.tune_malloc) {
-    mallopt(M_MMAP_THRESHOLD, 1 << 30);
-    mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  }
-#endif
-  torch::manual_seed(options_.seed);
+  GeneratorScope own_stream(gen_);
+  // CUDA draws use the device's generators, which have no such scope: seeded here (process-wide)
+  if (device_.is_cuda()) torch::cuda::manual_seed_all(options_.seed);
   const auto& o = options_;
   const int64_t a_dim = spec.action_dim;
 
@@ -211,6 +208,7 @@ void WorldModelAgent::begin_episode() {
   prev_action_ = torch::zeros({1, spec_.action_dim}, opts);
   policy_first_ = true;
   replay_in_episode_ = false;
+  hold_left_ = 0;
 }
 
 ActOutput WorldModelAgent::act(const std::vector<float>& obs, bool explore) {
@@ -219,6 +217,7 @@ ActOutput WorldModelAgent::act(const std::vector<float>& obs, bool explore) {
                                 " values, got " + std::to_string(obs.size()));
   }
   torch::NoGradGuard no_grad;
+  GeneratorScope own_stream(gen_);
   const auto x = torch::from_blob(const_cast<float*>(obs.data()), {1, spec_.dim()}, torch::kFloat32).clone().to(device_);
   const auto first = torch::full({1}, policy_first_ ? 1.0f : 0.0f, x.options());
   if (policy_first_) prev_action_.zero_();
@@ -226,7 +225,15 @@ ActOutput WorldModelAgent::act(const std::vector<float>& obs, bool explore) {
   auto post = nets_->rssm->post_step(policy_state_, prev_input_, enc.embed, first, explore);
   const auto feat = nets_->rssm->feat(post);
   const auto dist = policy(policy_input(feat, prev_action_));
-  const auto sample = explore ? dist.sample() : dist.mode();
+  auto sample = explore ? dist.sample() : dist.mode();
+  if (explore && policy_steps_ < options_.explore_hold_steps) {
+    if (hold_left_ <= 0) {
+      hold_sample_ = torch::rand_like(sample) * 2.0 - 1.0;
+      hold_left_ = options_.explore_hold_length;
+    }
+    --hold_left_;
+    sample = hold_sample_;
+  }
   auto composed = action_param_->compose(sample, prev_action_);
   auto a_cpu = composed.action.to(torch::kCPU, torch::kFloat64);
   auto r_cpu = composed.residual.to(torch::kCPU, torch::kFloat64);
@@ -486,6 +493,7 @@ void WorldModelAgent::update_slow_critic() {
 }
 
 bool WorldModelAgent::train_step(const ReplayBatch& batch, std::vector<UpdateDatum>* metrics) {
+  GeneratorScope own_stream(gen_);
   nets_->train();
   optimizer_->zero_grad();
   auto losses = compute_losses(batch);
@@ -576,10 +584,43 @@ UpdateResult WorldModelAgent::update() {
 
 std::string WorldModelAgent::checkpoint_config() const {
   std::string cfg = options_.to_yaml() + "\nagent_name: " + name() + "\n";
-  // compared as text on load; never parsed back
+  // one YAML map: the options' keys, agent_name and the hooks' own top-level keys
   if (!hooks_.options_yaml.empty()) cfg += "# hook options\n" + hooks_.options_yaml;
   return cfg;
 }
+
+namespace {
+
+// A checkpoint_config() text as its three parts, each in a canonical form: the options as
+// WorldModelOptions reads and writes them again (so the text of an older binary, with doubles in
+// 17 digits or legacy keys, compares by value), the agent name, and the hooks' keys as YAML.
+struct CheckpointConfig {
+  std::string options, name, hooks;
+  bool operator==(const CheckpointConfig& o) const { return options == o.options && name == o.name && hooks == o.hooks; }
+};
+
+CheckpointConfig parse_checkpoint_config(const std::string& text) {
+  const YAML::Node all = YAML::Load(text);
+  const auto keys = option_keys<WorldModelOptions>();
+  YAML::Node wm(YAML::NodeType::Map), hooks(YAML::NodeType::Map);
+  CheckpointConfig c;
+  for (const auto& kv : all) {
+    const auto key = kv.first.as<std::string>();
+    if (key == "agent_name") {
+      c.name = kv.second.as<std::string>();
+    } else if (std::find(keys.begin(), keys.end(), key) != keys.end() || key == "flush_denormal" ||
+               key == "tune_malloc") {
+      wm[key] = kv.second;
+    } else {
+      hooks[key] = kv.second;
+    }
+  }
+  c.options = WorldModelOptions::from_yaml(wm).to_yaml();
+  c.hooks = YAML::Dump(hooks);
+  return c;
+}
+
+}  // namespace
 
 void WorldModelAgent::save(const std::string& dir) const {
   std::filesystem::create_directories(dir);
@@ -597,7 +638,7 @@ void WorldModelAgent::save(const std::string& dir) const {
   a.write("slow_critic", slow_a);
   optimizer_->save(a, "opt/");
   retnorm_.save(a, "retnorm/");
-  write_torch_rng(a, "torch_rng");
+  write_generator(a, "torch_rng", gen_);
   write_counter(a, "num_updates", num_updates_);
   write_counter(a, "num_skipped", num_skipped_);
   write_counter(a, "policy_steps", policy_steps_);
@@ -625,8 +666,13 @@ void WorldModelAgent::load(const std::string& dir) {
     torch::Tensor cfg_t;
     a.read("config", cfg_t);
     const std::string cfg(reinterpret_cast<const char*>(cfg_t.data_ptr()), static_cast<size_t>(cfg_t.numel()));
-    const auto expected = checkpoint_config();
-    if (cfg != expected) {
+    bool same = false;
+    try {
+      same = parse_checkpoint_config(cfg) == parse_checkpoint_config(checkpoint_config());
+    } catch (const std::exception&) {
+      same = false;  // a stored config this binary cannot read is not this agent's
+    }
+    if (!same) {
       throw std::runtime_error("WorldModelAgent::load: " + dir +
                                "/agent.pt was written by an agent with different options, hook options or name");
     }
@@ -639,7 +685,7 @@ void WorldModelAgent::load(const std::string& dir) {
     slow_critic_->to(device_);
     optimizer_->load(a, "opt/");
     retnorm_.load(a, "retnorm/");
-    read_torch_rng(a, "torch_rng");
+    read_generator(a, "torch_rng", gen_);
     num_updates_ = read_counter(a, "num_updates");
     num_skipped_ = read_counter(a, "num_skipped");
     policy_steps_ = read_counter(a, "policy_steps");

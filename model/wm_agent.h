@@ -61,6 +61,13 @@ struct WorldModelOptions {
   double lambda = 0.95;              ///< lambda-return mixing
   double entropy = 3e-4;             ///< actor entropy bonus eta
   double actor_min_std = 0.1, actor_max_std = 1.0;  ///< bounded-normal std range
+  /// Not DreamerV3's (which explores with its actor from the first step): for the first
+  /// `explore_hold_steps` exploring steps the actor's sample is replaced by a uniform-random one in
+  /// [-1, 1]^A held for `explore_hold_length` steps (or to the episode's end), so the early replay
+  /// shows what sustained actions do (absolute actions: the action is held; residual actions: the
+  /// residual du = delta * x, so u ramps). 0 = off. docs/learning-runs.md has why.
+  int64_t explore_hold_steps = 0;
+  int64_t explore_hold_length = 20;  ///< env steps one random sample is held
   /// Actor gradient: "reinforce" (current DreamerV3: log-prob times the normalised advantage) or
   /// "dynamics" (pathwise: the normalised lambda-return is differentiated through the imagined
   /// rewards, values and RSSM steps into the reparameterised action samples; Dreamer v1/v2,
@@ -84,15 +91,62 @@ struct WorldModelOptions {
   double scale_barlow = 0.05, scale_policy = 1.0, scale_value = 1.0, scale_repval = 0.3;
 
   OptimizerOptions optimizer;  ///< AGC + LaProp defaults
-  uint64_t seed = 0;           ///< torch init / sampling and replay sampler seed
+  uint64_t seed = 0;           ///< seed of the agent's own torch generator (init, sampling) and replay sampler
   std::string device = "cpu";  ///< "cpu" or "cuda"
-  /// Flush denormal floats to zero (process-wide, at::globalContext().setFlushDenormal) when the agent is
-  /// built: tiny gradients and probabilities otherwise slow CPU updates down several-fold.
-  bool flush_denormal = true;
-  /// glibc only: keep freed memory in the heap (mallopt M_MMAP_THRESHOLD / M_TRIM_THRESHOLD 1 GiB)
-  /// when the agent is built, so the large per-update temporaries are not page-faulted afresh on
-  /// every update (measured 2.5x on the actor-critic phase). Process-wide; the heap keeps its peak.
-  bool tune_malloc = true;
+
+  /// The field list (core/options_yaml.h): YAML keys in the order config files print them.
+  template <class Self, class Visitor>
+  static void fields(Self& o, Visitor& v) {
+    v("method", o.method);
+    v("size", o.size);
+    v("deter", o.deter);
+    v("hidden", o.hidden);
+    v("units", o.units);
+    v("stoch", o.stoch);
+    v("classes", o.classes);
+    v("blocks", o.blocks);
+    v("encoder_layers", o.encoder_layers);
+    v("decoder_layers", o.decoder_layers);
+    v("reward_layers", o.reward_layers);
+    v("continue_layers", o.continue_layers);
+    v("actor_layers", o.actor_layers);
+    v("critic_layers", o.critic_layers);
+    v("unimix", o.unimix);
+    v("train_ratio", o.train_ratio);
+    v("batch", o.batch);
+    v("length", o.length);
+    v("replay_capacity", o.replay_capacity);
+    v("replay_context", o.replay_context);
+    v("replay_online", o.replay_online);
+    v("horizon", o.horizon);
+    v("gamma", o.gamma);
+    v("lambda", o.lambda);
+    v("entropy", o.entropy);
+    v("actor_min_std", o.actor_min_std);
+    v("actor_max_std", o.actor_max_std);
+    v("explore_hold_steps", o.explore_hold_steps);
+    v("explore_hold_length", o.explore_hold_length);
+    v("actor_grad", o.actor_grad);
+    v("critic_context", o.critic_context);
+    v("retnorm_rate", o.retnorm_rate);
+    v("slow_rate", o.slow_rate);
+    v("slow_every", o.slow_every);
+    v("slowreg", o.slowreg);
+    v("free_nats", o.free_nats);
+    v("barlow_lambda", o.barlow_lambda);
+    v("scale_rec", o.scale_rec);
+    v("scale_rew", o.scale_rew);
+    v("scale_con", o.scale_con);
+    v("scale_dyn", o.scale_dyn);
+    v("scale_rep", o.scale_rep);
+    v("scale_barlow", o.scale_barlow);
+    v("scale_policy", o.scale_policy);
+    v("scale_value", o.scale_value);
+    v("scale_repval", o.scale_repval);
+    v("seed", o.seed);
+    v("device", o.device);
+    v("optimizer", o.optimizer);
+  }
 
   /// Sets the sizes of preset `name`; throws std::invalid_argument for an unknown name.
   void apply_size_preset(const std::string& name);
@@ -176,6 +230,9 @@ class WorldModelAgent : public Agent {
   torch::Device device() const { return device_; }
   /// The posterior state act() carries between calls, [1, ...].
   const RssmState& policy_state() const { return policy_state_; }
+  /// The agent's own CPU random stream (act() and train_step() draw from it through a
+  /// GeneratorScope; model_free_util.h). Tests replay a draw by saving and restoring its state.
+  at::Generator& generator() const { return gen_; }
 
   /// Parameters trained by the world-model loss (encoder, transition input, RSSM, reward and
   /// continue heads, representation and extra losses).
@@ -211,6 +268,11 @@ class WorldModelAgent : public Agent {
   RssmState policy_state_;
   torch::Tensor prev_input_;   ///< [1, A'] transition input of the previous action
   torch::Tensor prev_action_;  ///< [1, A] previous action a_{t-1}
+  /// The agent's own CPU random stream (init, latent and action sampling), drawn through a
+  /// GeneratorScope (model_free_util.h) so the process's default generator is left alone.
+  mutable at::Generator gen_;
+  torch::Tensor hold_sample_;  ///< [1, A] the held random sample (explore_hold_steps)
+  int64_t hold_left_ = 0;      ///< steps the held sample still lasts
   bool policy_first_ = true;
 
   // replay bookkeeping

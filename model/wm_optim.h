@@ -26,6 +26,21 @@ struct OptimizerOptions {
   /// the world model is still young (docs/world-model.md, "Learning tests").
   double actor_lr_scale = 1.0;
   double critic_lr_scale = 1.0;
+
+  /// The field list (core/options_yaml.h).
+  template <class Self, class Visitor>
+  static void fields(Self& o, Visitor& v) {
+    v("kind", o.kind);
+    v("lr", o.lr);
+    v("eps", o.eps);
+    v("beta1", o.beta1);
+    v("beta2", o.beta2);
+    v("agc", o.agc);
+    v("agc_pmin", o.agc_pmin);
+    v("warmup", o.warmup);
+    v("actor_lr_scale", o.actor_lr_scale);
+    v("critic_lr_scale", o.critic_lr_scale);
+  }
 };
 
 /// AGC + LaProp / Adam over a fixed list of parameter tensors. Parameters without a gradient are

@@ -1,11 +1,8 @@
 // WorldModelOptions: size presets, validation and YAML (declared in model/wm_agent.h).
-#include <functional>
 #include <map>
-#include <sstream>
 #include <stdexcept>
-#include <type_traits>
 
-#include "core/yaml_number.h"
+#include "core/options_yaml.h"
 
 #include "model/wm_agent.h"
 
@@ -58,142 +55,50 @@ void WorldModelOptions::validate() const {
   need(actor_grad == "reinforce" || actor_grad == "dynamics",
        "actor_grad must be 'reinforce' or 'dynamics', got '" + actor_grad + "'");
   need(actor_min_std > 0 && actor_max_std > actor_min_std, "need 0 < actor_min_std < actor_max_std");
+  need(explore_hold_steps >= 0 && explore_hold_length >= 1, "explore_hold_steps must be >= 0 and explore_hold_length >= 1");
   need(retnorm_rate > 0 && retnorm_rate <= 1 && slow_rate > 0 && slow_rate <= 1 && slow_every >= 1,
        "retnorm_rate and slow_rate must be in (0, 1], slow_every >= 1");
   need(free_nats >= 0 && barlow_lambda >= 0, "free_nats and barlow_lambda must be >= 0");
   need(device == "cpu" || device == "cuda", "device must be 'cpu' or 'cuda', got '" + device + "'");
 }
 
-namespace {
-
-// one entry per key: how to read it from YAML and how to write it
-struct Field {
-  std::function<void(WorldModelOptions&, const YAML::Node&)> read;
-  std::function<void(const WorldModelOptions&, YAML::Emitter&)> write;
-};
-
-// doubles as their shortest round-trip text, everything else as yaml-cpp writes it
-template <typename T>
-void emit(YAML::Emitter& e, const T& v) {
-  if constexpr (std::is_same_v<T, double>)
-    e << shortest_double(v);
-  else
-    e << v;
-}
-
-template <typename T>
-Field field(T WorldModelOptions::*member) {
-  return {[member](WorldModelOptions& o, const YAML::Node& n) { o.*member = n.as<T>(); },
-          [member](const WorldModelOptions& o, YAML::Emitter& e) { emit(e, o.*member); }};
-}
-
-template <typename T>
-Field opt_field(T OptimizerOptions::*member) {
-  return {[member](WorldModelOptions& o, const YAML::Node& n) { o.optimizer.*member = n.as<T>(); },
-          [member](const WorldModelOptions& o, YAML::Emitter& e) { emit(e, o.optimizer.*member); }};
-}
-
-const std::vector<std::pair<std::string, Field>>& fields() {
-  using O = WorldModelOptions;
-  static const std::vector<std::pair<std::string, Field>> f = {
-      {"method", field(&O::method)},
-      {"size", field(&O::size)},
-      {"deter", field(&O::deter)},
-      {"hidden", field(&O::hidden)},
-      {"units", field(&O::units)},
-      {"stoch", field(&O::stoch)},
-      {"classes", field(&O::classes)},
-      {"blocks", field(&O::blocks)},
-      {"encoder_layers", field(&O::encoder_layers)},
-      {"decoder_layers", field(&O::decoder_layers)},
-      {"reward_layers", field(&O::reward_layers)},
-      {"continue_layers", field(&O::continue_layers)},
-      {"actor_layers", field(&O::actor_layers)},
-      {"critic_layers", field(&O::critic_layers)},
-      {"unimix", field(&O::unimix)},
-      {"train_ratio", field(&O::train_ratio)},
-      {"batch", field(&O::batch)},
-      {"length", field(&O::length)},
-      {"replay_capacity", field(&O::replay_capacity)},
-      {"replay_context", field(&O::replay_context)},
-      {"replay_online", field(&O::replay_online)},
-      {"horizon", field(&O::horizon)},
-      {"gamma", field(&O::gamma)},
-      {"lambda", field(&O::lambda)},
-      {"entropy", field(&O::entropy)},
-      {"actor_min_std", field(&O::actor_min_std)},
-      {"actor_max_std", field(&O::actor_max_std)},
-      {"actor_grad", field(&O::actor_grad)},
-      {"critic_context", field(&O::critic_context)},
-      {"retnorm_rate", field(&O::retnorm_rate)},
-      {"slow_rate", field(&O::slow_rate)},
-      {"slow_every", field(&O::slow_every)},
-      {"slowreg", field(&O::slowreg)},
-      {"free_nats", field(&O::free_nats)},
-      {"barlow_lambda", field(&O::barlow_lambda)},
-      {"scale_rec", field(&O::scale_rec)},
-      {"scale_rew", field(&O::scale_rew)},
-      {"scale_con", field(&O::scale_con)},
-      {"scale_dyn", field(&O::scale_dyn)},
-      {"scale_rep", field(&O::scale_rep)},
-      {"scale_barlow", field(&O::scale_barlow)},
-      {"scale_policy", field(&O::scale_policy)},
-      {"scale_value", field(&O::scale_value)},
-      {"scale_repval", field(&O::scale_repval)},
-      {"seed", field(&O::seed)},
-      {"device", field(&O::device)},
-      {"flush_denormal", field(&O::flush_denormal)},
-      {"tune_malloc", field(&O::tune_malloc)},
-  };
-  return f;
-}
-
-const std::vector<std::pair<std::string, Field>>& optimizer_fields() {
-  using P = OptimizerOptions;
-  static const std::vector<std::pair<std::string, Field>> f = {
-      {"kind", opt_field(&P::kind)},   {"lr", opt_field(&P::lr)},
-      {"eps", opt_field(&P::eps)},     {"beta1", opt_field(&P::beta1)},
-      {"beta2", opt_field(&P::beta2)}, {"agc", opt_field(&P::agc)},
-      {"agc_pmin", opt_field(&P::agc_pmin)}, {"warmup", opt_field(&P::warmup)},
-      {"actor_lr_scale", opt_field(&P::actor_lr_scale)}, {"critic_lr_scale", opt_field(&P::critic_lr_scale)},
-  };
-  return f;
-}
-
-const Field* find_field(const std::vector<std::pair<std::string, Field>>& list, const std::string& key) {
-  for (const auto& [name, f] : list)
-    if (name == key) return &f;
-  return nullptr;
-}
-
-}  // namespace
-
-WorldModelOptions WorldModelOptions::from_yaml(const YAML::Node& node) {
+WorldModelOptions WorldModelOptions::from_yaml(const YAML::Node& given) {
   WorldModelOptions o;
-  if (!node || node.IsNull()) return o;
-  if (!node.IsMap()) throw std::invalid_argument("WorldModelOptions: expected a YAML mapping");
-  if (node["size"]) o.apply_size_preset(node["size"].as<std::string>());
-  for (const auto& kv : node) {
-    const auto key = kv.first.as<std::string>();
-    if (key == "size") continue;
-    try {
-      if (key == "optimizer") {
-        if (!kv.second.IsMap()) throw std::invalid_argument("WorldModelOptions: 'optimizer' must be a mapping");
-        for (const auto& okv : kv.second) {
-          const auto okey = okv.first.as<std::string>();
-          const Field* f = find_field(optimizer_fields(), okey);
-          if (!f) throw std::invalid_argument("WorldModelOptions: unknown key 'optimizer." + okey + "'");
-          f->read(o, okv.second);
-        }
-        continue;
-      }
-      const Field* f = find_field(fields(), key);
-      if (!f) throw std::invalid_argument("WorldModelOptions: unknown key '" + key + "'");
-      f->read(o, kv.second);
-    } catch (const YAML::Exception& e) {
-      throw std::invalid_argument("WorldModelOptions: bad value for '" + key + "': " + e.what());
-    }
+  // run folders and checkpoints written before the process settings (model/process_settings.h)
+  // hold these keys, always true: every process now does that, so true reads as a no-op, and
+  // false asks for something an agent no longer decides
+  const char* const legacy[] = {"flush_denormal", "tune_malloc"};
+  bool has_legacy = false;
+  if (given && given.IsMap()) {
+    for (const char* key : legacy) has_legacy = has_legacy || given[key];
   }
+  const YAML::Node node = has_legacy ? YAML::Clone(given) : given;
+  for (const char* key : legacy) {
+    if (!has_legacy || !node[key]) continue;
+    bool on = false;
+    try {
+      on = node[key].as<bool>();
+    } catch (const YAML::Exception&) {
+    }
+    if (!on) {
+      throw std::invalid_argument(std::string("WorldModelOptions.") + key +
+                                  ": is a process setting now (model/process_settings.h), applied by lidarad at start");
+    }
+    YAML::Node(node).remove(key);
+  }
+  if (node && node.IsMap() && node["size"]) {
+    std::string name;
+    try {
+      name = node["size"].as<std::string>();
+    } catch (const YAML::Exception&) {
+      throw std::invalid_argument("WorldModelOptions.size: expected a preset name");
+    }
+    // a name that is no preset is only a label, as to_yaml() writes one for hand-set sizes, and
+    // then every size it would have set must be given
+    const bool all_sizes = node["deter"] && node["hidden"] && node["units"] && node["classes"];
+    if (!all_sizes) o.apply_size_preset(name);
+  }
+  read_options(node, "WorldModelOptions", &o);
   o.validate();
   return o;
 }
@@ -206,20 +111,6 @@ WorldModelOptions WorldModelOptions::from_yaml_string(const std::string& text) {
   }
 }
 
-std::string WorldModelOptions::to_yaml() const {
-  YAML::Emitter e;
-  e << YAML::BeginMap;
-  for (const auto& [name, f] : fields()) {
-    e << YAML::Key << name << YAML::Value;
-    f.write(*this, e);
-  }
-  e << YAML::Key << "optimizer" << YAML::Value << YAML::BeginMap;
-  for (const auto& [name, f] : optimizer_fields()) {
-    e << YAML::Key << name << YAML::Value;
-    f.write(*this, e);
-  }
-  e << YAML::EndMap << YAML::EndMap;
-  return e.c_str();
-}
+std::string WorldModelOptions::to_yaml() const { return options_to_yaml_string(*this); }
 
 }  // namespace lidarad::model::wm

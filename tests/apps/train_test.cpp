@@ -2,14 +2,19 @@
 // continues from the latest checkpoint, bad input writes nothing, and a short DreamerV3 run learns
 // to drive on a straight road (its evaluation beats a random policy and the untrained agent).
 #include "apps/train.h"
+#include "model/process_settings.h"
 
 #include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <vector>
 #include <iostream>
 
-#include <ATen/Parallel.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
@@ -18,7 +23,6 @@
 #include "apps/agent_policy.h"
 #include "apps/eval.h"
 #include "apps/scenario_loader.h"
-#include "core/blas_threads.h"
 #include "core/error.h"
 #include "support/test_paths.h"
 
@@ -72,6 +76,52 @@ TEST(Train, RunsCheckpointsAndResumes) {
   const auto b = run_train(r);
   EXPECT_EQ(b.env_steps, 450);
   EXPECT_GE(b.updates, a.updates + 140);
+}
+
+// SIGINT / SIGTERM end the run at the next env step with a checkpoint, and skip the evaluation
+// that would otherwise run first (minutes of episodes for a slow policy). The signal is sent once
+// the run has written its first train record, so the test waits on the run, not on a clock.
+TEST(Train, StopSignalWritesACheckpointWithoutEvaluatingFirst) {
+  const std::string dir = testing::temp_dir("train-stop");
+  const std::string cfg = dir + "/sac.yaml";
+  std::ofstream(cfg) << "hidden_sizes: [32, 32]\nbatch_size: 32\nwarmup_steps: 100\nreplay_capacity: 5000\n";
+  TrainOptions o;
+  o.agent = "sac";
+  o.scenario = testing::scenario_path("straight_net");
+  o.density = 0.0;
+  o.steps = 100000;
+  o.seed = 4;
+  o.out = dir + "/run";
+  o.agent_config = cfg;
+  o.eval_every = 1;  // an evaluation is due at every episode end
+  o.eval_episodes = 1;
+  o.checkpoint_every = 100000;
+  o.log_every = 50;
+  o.progress = false;
+  std::thread stopper([&] {
+    for (;;) {
+      std::ifstream m(o.out + "/metrics.jsonl");
+      std::string line;
+      if (std::getline(m, line) && line.find("\"train\"") != std::string::npos) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    kill(getpid(), SIGINT);
+  });
+  const auto r = run_train(o);
+  stopper.join();
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_LT(r.env_steps, o.steps);
+  std::ifstream latest(o.out + "/checkpoints/latest");
+  std::string name;
+  latest >> name;
+  EXPECT_EQ(name, "step_" + std::to_string(r.env_steps));
+  std::ifstream m(o.out + "/metrics.jsonl");
+  for (std::string line; std::getline(m, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] == "eval") {
+      EXPECT_LT(j["env_step"].get<long long>(), r.env_steps) << "evaluated after the signal";
+    }
+  }
 }
 
 TEST(Train, StochasticEvaluationIsLoggedBesideTheDeterministicOne) {
@@ -137,8 +187,7 @@ TEST(Train, UnknownAgentAndBadOptionsWriteNothing) {
 // evaluations (every 500 steps, deterministic policy, ten fixed seeds). It must beat twice the
 // random policy's return and the untrained agent's by the random policy's return, on the same seeds.
 TEST(Train, DreamerV3LearnsToDriveOnStraightRoad) {
-  at::set_num_threads(1);  // as `lidarad train` (--threads 1)
-  set_openblas_threads(1);
+  model::apply_process_settings(model::ProcessSettings{});  // as `lidarad train` (--threads 1)
   const std::string dir = testing::temp_dir("learn-straight");
   YAML::Node scenario = YAML::LoadFile(testing::scenario_path("straight"));
   scenario["name"] = "straight-short";

@@ -55,7 +55,7 @@ TEST(SoftUpdate, MovesTargetByTau) {
   EXPECT_THROW(soft_update(*target, *source, 1.5), std::invalid_argument);
 }
 
-TEST(ModelFreeUtil, DeviceActivationAndYamlKeys) {
+TEST(ModelFreeUtil, DeviceAndActivation) {
   EXPECT_EQ(parse_device("cpu"), torch::Device(torch::kCPU));
   EXPECT_THROW(parse_device("tpu"), std::invalid_argument);
   if (!torch::cuda::is_available()) {
@@ -63,14 +63,6 @@ TEST(ModelFreeUtil, DeviceActivationAndYamlKeys) {
   }
   EXPECT_EQ(parse_mlp_activation("tanh"), MlpActivation::kTanh);
   EXPECT_THROW(parse_mlp_activation("gelu"), std::invalid_argument);
-  EXPECT_NO_THROW(reject_unknown_yaml_keys(YAML::Load("a: 1"), {"a", "b"}, "X"));
-  try {
-    reject_unknown_yaml_keys(YAML::Load("a: 1\nc: 2"), {"a", "b"}, "X");
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown key 'c'"), std::string::npos);
-  }
-  EXPECT_THROW(reject_unknown_yaml_keys(YAML::Load("[1, 2]"), {"a"}, "X"), std::invalid_argument);
 }
 
 TEST(ModelFreeUtil, SeededGeneratorIsolatesDefaultGenerator) {

@@ -1,6 +1,8 @@
 // Tests model/wm_agent.cpp: gradient routing, learning on a fixed batch, the update schedule, the
 // replay layout, policy state, checkpoints and the LIDAR-AD hooks, on tiny networks.
 #include "model/wm_agent.h"
+#include "model/model_free_util.h"
+#include "model/process_settings.h"
 
 #include <cmath>
 #include <filesystem>
@@ -159,20 +161,57 @@ TEST(WmAgent, PathwiseActorGradientFlowsThroughTheImaginedDynamics) {
   // ... yet train_step moves the world model and critic only by their own losses: their gradients
   // equal those of world-model + critic + replay-value losses alone, on the same batch and noise
   agent.optimizer().zero_grad();
-  torch::manual_seed(11);
-  auto ref = agent.compute_losses(batch);
+  const auto noise = agent.generator().get_state();  // train_step below draws the same noise
+  WorldModelLosses ref;
+  {
+    GeneratorScope own_stream(agent.generator());
+    ref = agent.compute_losses(batch);
+  }
   (ref.world_model + ref.critic + ref.repval).backward();
   std::vector<torch::Tensor> others = agent.world_model_parameters();
   for (const auto& p : agent.critic_parameters()) others.push_back(p);
   std::vector<torch::Tensor> expected;
   for (const auto& p : others) expected.push_back(p.grad().defined() ? p.grad().clone() : torch::zeros_like(p));
-  torch::manual_seed(11);
+  agent.generator().set_state(noise);
   ASSERT_TRUE(agent.train_step(batch));
   for (size_t i = 0; i < others.size(); ++i) {
     const auto got = others[i].grad().defined() ? others[i].grad() : torch::zeros_like(others[i]);
     EXPECT_TRUE(torch::allclose(got, expected[i], 1e-5, 1e-7)) << "tensor " << i;
   }
   EXPECT_GT(grad_abs_sum(agent.actor_parameters()), 0.0);
+}
+
+// explore_hold_steps: the first exploring steps hold one uniform-random action for
+// explore_hold_length steps (restarting at an episode start), then the actor samples again
+TEST(WmAgent, HeldRandomExplorationHoldsEachSampleThenHandsOverToTheActor) {
+  auto o = tiny_options("dreamerv3");
+  o.explore_hold_steps = 30;
+  o.explore_hold_length = 7;
+  WorldModelAgent agent(tiny_spec(), o);
+  const auto acts = model::testing::drive_fake_env(&agent, 60, 100, 5, 1.0, false);
+  auto same = [&](int i, int j) {
+    return acts[i].raw[0] == acts[j].raw[0] && acts[i].raw[1] == acts[j].raw[1];
+  };
+  for (int i = 0; i < 30; ++i) {
+    if (i % 7 == 0) {
+      if (i > 0) {
+        EXPECT_FALSE(same(i, i - 1)) << "a new sample at step " << i;
+      }
+    } else {
+      EXPECT_TRUE(same(i, i - 1)) << "held at step " << i;
+    }
+    EXPECT_LE(std::abs(acts[i].raw[0]), 1.0);
+    EXPECT_LE(std::abs(acts[i].raw[1]), 1.0);
+  }
+  int changes = 0;  // the actor's own samples change every step
+  for (int i = 31; i < 60; ++i) changes += !same(i, i - 1);
+  EXPECT_EQ(changes, 29);
+  // the deterministic policy is untouched
+  WorldModelAgent fresh(tiny_spec(), o);
+  WorldModelAgent plain(tiny_spec(), tiny_options("dreamerv3"));
+  std::mt19937 rng(1);
+  const auto obs = random_obs(rng, tiny_spec().dim());
+  EXPECT_EQ(fresh.act(obs, false).raw, plain.act(obs, false).raw);
 }
 
 TEST(WmAgent, ReplayContextStartsSequencesFromTheStoredLatentAndPreviousAction) {
@@ -184,21 +223,26 @@ TEST(WmAgent, ReplayContextStartsSequencesFromTheStoredLatentAndPreviousAction) 
   auto batch = agent.replay().sample(2, 8, torch::kCPU, 1);
   ASSERT_TRUE(batch.start_deter.defined());
   // the start latent and the previous action change the posterior of the first step ...
-  torch::manual_seed(3);
-  const auto with = agent.compute_losses(batch).posterior;
+  // every pass below draws the same noise from the agent's own stream
+  const auto noise = agent.generator().get_state();
+  auto posterior = [&](const ReplayBatch& b) {
+    agent.generator().set_state(noise);
+    GeneratorScope own_stream(agent.generator());
+    return agent.compute_losses(b).posterior;
+  };
+  const auto with = posterior(batch);
   auto zero = batch;
   zero.start_deter = torch::zeros_like(batch.start_deter);
   zero.start_stoch = torch::zeros_like(batch.start_stoch);
   zero.prev_action = torch::zeros_like(batch.prev_action);
-  torch::manual_seed(3);
-  const auto without = agent.compute_losses(zero).posterior;
+  const auto without = posterior(zero);
   using torch::indexing::Slice;
   for (int i = 0; i < 2; ++i) {
     if (batch.is_first[i][0].item<float>() > 0 || batch.start_valid[i].item<float>() == 0) continue;
     EXPECT_FALSE(torch::allclose(with.deter.index({i, 0}), without.deter.index({i, 0})));
   }
   // ... and a training pass writes its posterior back as the context of later windows
-  torch::manual_seed(3);  // the same noise as `with`, so the pass computes that posterior again
+  agent.generator().set_state(noise);  // the same noise as `with`, so the pass computes that posterior again
   ASSERT_TRUE(agent.train_step(batch));
   for (int tries = 0; tries < 200; ++tries) {
     const auto c = agent.replay().sample(1, 2, torch::kCPU, 1);
@@ -519,7 +563,7 @@ TEST(WmAgent, NonFiniteLossSkipsUpdate) {
 // -4.7 for R2-Dreamer (a tuned PD controller scores -2.6). The bound -12 leaves room for other CPUs'
 // floating-point rounding, which changes the trajectory but not the outcome.
 TEST(WmAgent, LearnsPointMass) {
-  torch::set_num_threads(1);
+  apply_process_settings(ProcessSettings{});  // as `lidarad` (one thread, denormals flushed)
   // one update every 2 env steps (train ratio 64 over 8 x 16 replayed steps)
   const WorldModelOptions o = WorldModelOptions::from_yaml_string(R"(
 method: dreamerv3

@@ -49,6 +49,16 @@ TEST(WmOptions, RejectsUnknownKeysAndBadValues) {
   EXPECT_THROW(WorldModelOptions::from_yaml_string("deter: 20\n"), std::invalid_argument);  // not / 8 blocks
   EXPECT_THROW(WorldModelOptions::from_yaml_string("device: tpu\n"), std::invalid_argument);
   EXPECT_NO_THROW(WorldModelOptions::from_yaml_string(""));
+  // the per-agent switches of older run folders are process settings now (model/process_settings.h)
+  EXPECT_EQ(WorldModelOptions::from_yaml_string("flush_denormal: true\ntune_malloc: true\ndeter: 64\n").deter, 64);
+  EXPECT_THROW(WorldModelOptions::from_yaml_string("tune_malloc: false\n"), std::invalid_argument);
+  // hand-set sizes under a label that is no preset read back as written; a bare unknown name is refused
+  WorldModelOptions custom;
+  custom.size = "tiny";
+  custom.deter = 32;
+  EXPECT_EQ(WorldModelOptions::from_yaml_string(custom.to_yaml()).to_yaml(), custom.to_yaml());
+  EXPECT_THROW(WorldModelOptions::from_yaml_string("size: tiny\n"), std::invalid_argument);
+  EXPECT_EQ(WorldModelOptions{}.to_yaml().find("flush_denormal"), std::string::npos);
 }
 
 }  // namespace
