@@ -97,8 +97,7 @@ std::vector<float> DrivingEnv::reset(uint64_t seed) {
 
   std::vector<std::string> ids;
   for (int e : route_edges) ids.push_back(sc.map->edge(e).id);
-  backend_->add_route("ego_route", ids);
-  backend_->add_ego("ego_route", sc.ego_type.id, lane_index,
+  backend_->add_ego(backend_->add_route(ids), sc.ego_type.id, lane_index,
                     std::min(sc.spec.spawn_position + 0.5 * params.chassis_length, sc.map->edge_length(route_edges.front())),
                     sc.spec.initial_speed);
   spawner_.reset(*backend_, rng_, ego_->pose(), route_edges.front());

@@ -59,8 +59,7 @@ bool LogReplay::hand_to_sumo(TrafficBackend& backend, size_t i) {
   }
   std::vector<std::string> ids;
   for (int e : route) ids.push_back(sc.map->edge(e).id);
-  const std::string rid = "log_route_" + std::to_string(i);
-  backend.add_route(rid, ids);
+  const RouteHandle sumo_route = backend.add_route(ids);
   VehicleTypeSpec vt;
   vt.id = "log_" + std::to_string(i);
   vt.length = t.length;
@@ -68,7 +67,7 @@ bool LogReplay::hand_to_sumo(TrafficBackend& backend, size_t i) {
   vt.max_speed = kReactiveSpeed;
   backend.add_vehicle_type(vt);
   const double s = sc.map->project(lane, at).s;
-  backend.add_vehicle(rid, vt.id, sc.map->lane(lane).index,
+  backend.add_vehicle(sumo_route, vt.id, sc.map->lane(lane).index,
                       std::min(sc.map->lane(lane).length, std::max(0.0, s + 0.5 * t.length)), std::hypot(t.vx[k], t.vy[k]));
   return true;
 }

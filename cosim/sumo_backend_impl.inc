@@ -10,6 +10,7 @@ namespace sumo = LIDARAD_SUMO_NS;
 
 constexpr const char* kEgoId = "ego";
 constexpr const char* kBackgroundPrefix = "bg";
+constexpr const char* kRoutePrefix = "route";
 // m: how far moveToXY searches for a lane (SUMO default 100 m, which costs ~0.4 ms a call)
 constexpr double kMatchThreshold = 10.0;
 
@@ -45,14 +46,14 @@ class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
   void step() override;
   double time() const override;
   void add_vehicle_type(const VehicleTypeSpec& type) override;
-  void add_route(const std::string& route_id, const std::vector<std::string>& edges) override;
-  int add_vehicle(const std::string& route_id, const std::string& type_id, int lane, double pos,
-                  double speed) override;
+  RouteHandle add_route(const std::vector<std::string>& edges) override;
+  int add_vehicle(RouteHandle route, const std::string& type_id, std::optional<int> lane, std::optional<double> pos,
+                  std::optional<double> speed) override;
   int add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed, double length) override;
   void move_vehicle(int handle, const Pose2& pose, double speed, double length) override;
   void remove_vehicle(int handle) override;
   void set_frozen(int handle, bool frozen) override;
-  void add_ego(const std::string& route_id, const std::string& type_id, int lane, double pos, double speed) override;
+  void add_ego(RouteHandle route, const std::string& type_id, int lane, double pos, double speed) override;
   bool move_ego(const Pose2& centre, double speed, double length) override;
   bool ego_in_network() const override { return ego_present_; }
   void remove_ego() override;
@@ -69,6 +70,8 @@ class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
   void select() const;
   void launch(const SumoStartOptions& options);
   void read_context();
+  // the SUMO id of a route this backend made; throws InputError for any other handle
+  std::string route_id(RouteHandle route) const;
 
   SumoStartOptions options_;
   bool running_ = false;
@@ -77,6 +80,7 @@ class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
   std::string ego_route_;
   std::string ego_type_;
   int next_handle_ = 0;
+  int next_route_ = 0;
   int arrived_last_step_ = 0;
   int background_count_ = 0;
   std::vector<TrafficVehicle> nearby_;
@@ -147,6 +151,7 @@ void LIDARAD_BACKEND_CLASS::start(const SumoStartOptions& options) {
   arrived_last_step_ = 0;
   background_count_ = 0;
   next_handle_ = 0;
+  next_route_ = 0;
   try {
     if (reload) {
       sumo::Simulation::load(sumo_arguments(options));
@@ -296,25 +301,36 @@ void LIDARAD_BACKEND_CLASS::add_vehicle_type(const VehicleTypeSpec& type) {
   }
 }
 
-void LIDARAD_BACKEND_CLASS::add_route(const std::string& route_id, const std::vector<std::string>& edges) {
-  try {
-    select();
-    sumo::Route::add(route_id, edges);
-  } catch (const std::exception& e) {
-    fail("could not add route " + route_id, e);
-  }
+std::string LIDARAD_BACKEND_CLASS::route_id(RouteHandle route) const {
+  if (!route.valid() || route.index >= next_route_)
+    throw InputError("SUMO: route handle " + std::to_string(route.index) + " was not made by add_route");
+  return kRoutePrefix + std::to_string(route.index);
 }
 
-int LIDARAD_BACKEND_CLASS::add_vehicle(const std::string& route_id, const std::string& type_id, int lane,
-                                       double pos, double speed) {
+RouteHandle LIDARAD_BACKEND_CLASS::add_route(const std::vector<std::string>& edges) {
+  const RouteHandle route{next_route_};
+  const std::string id = kRoutePrefix + std::to_string(route.index);
+  try {
+    select();
+    sumo::Route::add(id, edges);
+  } catch (const std::exception& e) {
+    fail("could not add a route from edge " + (edges.empty() ? std::string("(none)") : edges.front()), e);
+  }
+  ++next_route_;
+  return route;
+}
+
+int LIDARAD_BACKEND_CLASS::add_vehicle(RouteHandle route, const std::string& type_id, std::optional<int> lane,
+                                       std::optional<double> pos, std::optional<double> speed) {
+  const std::string rid = route_id(route);
   const int handle = next_handle_++;
   const std::string id = kBackgroundPrefix + std::to_string(handle);
   try {
     select();
-    sumo::Vehicle::add(id, route_id, type_id, "now", lane < 0 ? "best" : std::to_string(lane),
-                       pos < 0 ? "base" : format_number(pos), speed < 0 ? "max" : format_number(speed));
+    sumo::Vehicle::add(id, rid, type_id, "now", lane ? std::to_string(*lane) : "best", pos ? format_number(*pos) : "base",
+                       speed ? format_number(*speed) : "max");
   } catch (const std::exception& e) {
-    fail("could not add vehicle " + id + " on route " + route_id, e);
+    fail("could not add vehicle " + id + " on route " + rid, e);
   }
   return handle;
 }
@@ -380,18 +396,19 @@ void LIDARAD_BACKEND_CLASS::set_frozen(int handle, bool frozen) {
   }
 }
 
-void LIDARAD_BACKEND_CLASS::add_ego(const std::string& route_id, const std::string& type_id, int lane,
-                                    double pos, double speed) {
+void LIDARAD_BACKEND_CLASS::add_ego(RouteHandle route, const std::string& type_id, int lane, double pos,
+                                    double speed) {
+  const std::string rid = route_id(route);
   try {
     select();
-    sumo::Vehicle::add(kEgoId, route_id, type_id, "now", std::to_string(lane), format_number(pos),
+    sumo::Vehicle::add(kEgoId, rid, type_id, "now", std::to_string(lane), format_number(pos),
                        format_number(speed));
     sumo::Vehicle::setSpeedMode(kEgoId, 0);
     sumo::Vehicle::setLaneChangeMode(kEgoId, 0);
   } catch (const std::exception& e) {
-    fail("could not add the ego on route " + route_id, e);
+    fail("could not add the ego on route " + rid, e);
   }
-  ego_route_ = route_id;
+  ego_route_ = rid;
   ego_type_ = type_id;
   ego_added_ = true;
   ego_present_ = false;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,13 @@ struct VehicleTypeSpec {
   double min_gap = 2.5;     ///< m, IDM s0
 };
 
+/// A route that add_route made, to insert vehicles on; default-constructed = none. Handles are
+/// valid until the next start().
+struct RouteHandle {
+  int index = -1;  ///< 0, 1, ... in the order add_route made them
+  bool valid() const { return index >= 0; }
+};
+
 /// A vehicle as the env sees it.
 struct TrafficVehicle {
   int handle = -1;       ///< our id of the vehicle (>= 0); the ego is never reported
@@ -79,11 +87,15 @@ class TrafficBackend {
   virtual double time() const = 0;
 
   virtual void add_vehicle_type(const VehicleTypeSpec& type) = 0;
-  virtual void add_route(const std::string& route_id, const std::vector<std::string>& edges) = 0;
-  /// Inserts a background vehicle at the next step; `lane` < 0 = SUMO's "best" lane, `pos` < 0 =
-  /// "base"; speed in m/s or < 0 for "max". Returns its handle.
-  virtual int add_vehicle(const std::string& route_id, const std::string& type_id, int lane, double pos,
-                          double speed) = 0;
+  /// Adds a route along `edges` (SUMO edge ids, consecutive). Throws BackendError naming the
+  /// first edge when SUMO refuses it.
+  virtual RouteHandle add_route(const std::vector<std::string>& edges) = 0;
+  /// Inserts a background vehicle of type `type_id` on `route` at the next step: on lane index
+  /// `lane` of the route's first edge (none: SUMO's best lane), its front `pos` m along that edge
+  /// (none: where SUMO's departure finds room), at `speed` m/s (none: the most that is safe).
+  /// Returns its handle. Throws InputError for a route handle that add_route did not make.
+  virtual int add_vehicle(RouteHandle route, const std::string& type_id, std::optional<int> lane,
+                          std::optional<double> pos, std::optional<double> speed) = 0;
   /// Inserts a vehicle that follows a log kinematically (placed by move_vehicle every step; SUMO
   /// never moves it itself) at centre pose `pose` with `speed` (m/s). Returns its handle.
   virtual int add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed, double length) = 0;
@@ -95,10 +107,9 @@ class TrafficBackend {
   /// before its insertion), or hands it back to SUMO's car following and lane changing.
   virtual void set_frozen(int handle, bool frozen) = 0;
 
-  /// Inserts the ego on `route_id` (speed mode 0, lane-change mode 0: SUMO never moves it itself)
+  /// Inserts the ego on `route` (speed mode 0, lane-change mode 0: SUMO never moves it itself)
   /// and reports the vehicles around it after every step.
-  virtual void add_ego(const std::string& route_id, const std::string& type_id, int lane, double pos,
-                       double speed) = 0;
+  virtual void add_ego(RouteHandle route, const std::string& type_id, int lane, double pos, double speed) = 0;
   /// Places the ego (centre pose, m/s) for the next step, mapped onto its route when possible.
   /// Re-inserts it first if SUMO dropped it. Returns false when SUMO could not place it.
   virtual bool move_ego(const Pose2& centre, double speed, double length) = 0;

@@ -42,15 +42,14 @@ const VehicleTypeSpec& TrafficSpawner::draw_type(std::mt19937_64& rng) const {
   return classes[c].type;
 }
 
-const std::string& TrafficSpawner::route_id(TrafficBackend& backend, int route_index) {
-  std::string& id = route_ids_[static_cast<size_t>(route_index)];
-  if (id.empty()) {
-    id = "r" + std::to_string(route_index);
+RouteHandle TrafficSpawner::route(TrafficBackend& backend, int route_index) {
+  RouteHandle& route = routes_[static_cast<size_t>(route_index)];
+  if (!route.valid()) {
     std::vector<std::string> edges;
     for (int e : scenario_->traffic_routes[static_cast<size_t>(route_index)]) edges.push_back(scenario_->map->edge(e).id);
-    backend.add_route(id, edges);
+    route = backend.add_route(edges);
   }
-  return id;
+  return route;
 }
 
 int TrafficSpawner::add_car(TrafficBackend& backend, std::mt19937_64& rng, int lane, double centre) {
@@ -62,7 +61,7 @@ int TrafficSpawner::add_car(TrafficBackend& backend, std::mt19937_64& rng, int l
   const int r = routes[std::uniform_int_distribution<size_t>(0, routes.size() - 1)(rng)];
   // SUMO places a vehicle by its front bumper; MetaDrive's spawn longitude is the car's centre
   const double front = std::min(l.length, centre + 0.5 * type.length);
-  return backend.add_vehicle(route_id(backend, r), type.id, l.index, front, 0.0);
+  return backend.add_vehicle(route(backend, r), type.id, l.index, front, 0.0);
 }
 
 std::vector<TrafficSpawner::Slot> TrafficSpawner::slots_of(const std::vector<int>& lanes) const {
@@ -81,7 +80,7 @@ double TrafficSpawner::lanes_length(const std::vector<int>& lanes) const {
 }
 
 void TrafficSpawner::reset(TrafficBackend& backend, std::mt19937_64& rng, const Pose2& ego, int ego_start_edge) {
-  route_ids_.assign(scenario_->traffic_routes.size(), std::string());
+  routes_.assign(scenario_->traffic_routes.size(), RouteHandle{});
   blocks_.clear();
   next_block_ = 0;
   ego_start_edge_ = ego_start_edge;
@@ -169,7 +168,7 @@ void TrafficSpawner::reset_sumo_edges(TrafficBackend& backend, std::mt19937_64& 
       const auto& routes = routes_from_edge_[e];
       const int r = routes[std::uniform_int_distribution<size_t>(0, routes.size() - 1)(rng)];
       const Slot& s = slots[static_cast<size_t>(k)];
-      backend.add_vehicle(route_id(backend, r), draw_type(rng).id, map.lane(s.lane).index, s.centre, -1.0);
+      backend.add_vehicle(route(backend, r), draw_type(rng).id, map.lane(s.lane).index, s.centre, std::nullopt);
       ++initial_count_;
     }
   }
@@ -206,7 +205,8 @@ void TrafficSpawner::replace(TrafficBackend& backend, std::mt19937_64& rng, int 
     const int r = entries[std::uniform_int_distribution<size_t>(0, entries.size() - 1)(rng)];
     const std::string& type = draw_type(rng).id;
     const int lanes = static_cast<int>(sc.map->edge(sc.traffic_routes[static_cast<size_t>(r)].front()).lanes.size());
-    backend.add_vehicle(route_id(backend, r), type, std::uniform_int_distribution<int>(0, lanes - 1)(rng), -1.0, -1.0);
+    backend.add_vehicle(route(backend, r), type, std::uniform_int_distribution<int>(0, lanes - 1)(rng), std::nullopt,
+                        std::nullopt);
   }
 }
 

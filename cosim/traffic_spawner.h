@@ -74,7 +74,8 @@ class TrafficSpawner {
   };
   // a background vehicle class drawn with the scenario's probabilities
   const VehicleTypeSpec& draw_type(std::mt19937_64& rng) const;
-  const std::string& route_id(TrafficBackend& backend, int route_index);
+  // the SUMO route of traffic route `route_index`, added on first use in an episode
+  RouteHandle route(TrafficBackend& backend, int route_index);
   // inserts a car centred `centre` m along road-map lane `lane`; -1 when no traffic route leaves its edge
   int add_car(TrafficBackend& backend, std::mt19937_64& rng, int lane, double centre);
   std::vector<Slot> slots_of(const std::vector<int>& lanes) const;
@@ -87,7 +88,7 @@ class TrafficSpawner {
   std::vector<std::vector<int>> routes_from_edge_;  // edge -> traffic route indices
   std::vector<int> entry_routes_;                    // kSumoEdges: routes starting at network entries
   std::vector<int> respawn_lanes_;                   // kBlocks: respawn lanes of blocks[1:]
-  std::vector<std::string> route_ids_;               // route index -> SUMO route id ("" = not in SUMO yet)
+  std::vector<RouteHandle> routes_;                  // route index -> SUMO route (invalid = not in SUMO yet)
   std::vector<BlockCars> blocks_;
   size_t next_block_ = 0;
   int ego_start_edge_ = -1;

@@ -41,14 +41,14 @@ void follower_brakes_behind_stopped_ego(BackendKind kind) {
   VehicleTypeSpec ego_type;
   ego_type.id = "ego_type";
   backend->add_vehicle_type(ego_type);
-  backend->add_route("r", {"ab"});
-  backend->add_route("ego_r", {"ab"});
+  const RouteHandle r = backend->add_route({"ab"});
+  const RouteHandle ego_r = backend->add_route({"ab"});
   auto map = RoadMap::load(testing::net_path("single_lane"));
   const int lane = map->edge(map->find_edge("ab")).lanes[0];
   const Eigen::Vector2d p = map->point_at(lane, 150.0);
   const Pose2 ego{p.x(), p.y(), 0.0};
-  backend->add_ego("ego_r", "ego_type", 0, 150.0 + 4.515 / 2, 0.0);
-  backend->add_vehicle("r", "car", 0, 60.0, 13.0);
+  backend->add_ego(ego_r, "ego_type", 0, 150.0 + 4.515 / 2, 0.0);
+  backend->add_vehicle(r, "car", 0, 60.0, 13.0);
   double min_speed = 1e9;
   double last_speed = 0.0;
   double last_front = 0.0;
@@ -84,8 +84,7 @@ TEST(TrafficBackend, ReportsCentresAndHeadingsInOurFrame) {
   car.id = "car";
   car.length = 5.0;
   backend->add_vehicle_type(car);
-  backend->add_route("w", {"west"});
-  backend->add_vehicle("w", "car", 0, 100.0, 0.0);
+  backend->add_vehicle(backend->add_route({"west"}), "car", 0, 100.0, 0.0);
   backend->step();
   const auto all = backend->all_vehicles();
   ASSERT_EQ(all.size(), 1u);
@@ -175,8 +174,7 @@ TEST(TrafficBackend, AttachesToARunningServer) {
   VehicleTypeSpec car;
   car.id = "car";
   backend->add_vehicle_type(car);
-  backend->add_route("r", {"east"});
-  backend->add_vehicle("r", "car", 0, 50.0, 5.0);
+  backend->add_vehicle(backend->add_route({"east"}), "car", 0, 50.0, 5.0);
   backend->step();
   backend->step();
   EXPECT_EQ(backend->all_vehicles().size(), 1u);
@@ -192,8 +190,7 @@ TEST(TrafficBackend, EgoDroppedBySumoIsInsertedAgain) {
   VehicleTypeSpec ego_type;
   ego_type.id = "ego_type";
   backend->add_vehicle_type(ego_type);
-  backend->add_route("ego_r", {"ab"});
-  backend->add_ego("ego_r", "ego_type", 0, 10.0, 0.0);
+  backend->add_ego(backend->add_route({"ab"}), "ego_type", 0, 10.0, 0.0);
   backend->step();
   ASSERT_TRUE(backend->ego_in_network());
   // place it near the end of its one-edge route at speed and let SUMO move it: it arrives and
@@ -207,6 +204,34 @@ TEST(TrafficBackend, EgoDroppedBySumoIsInsertedAgain) {
   backend->move_ego(Pose2{100.5, -1.75, 0.0}, 5.0, 4.515);
   backend->step();
   EXPECT_TRUE(backend->ego_in_network());
+}
+
+TEST(TrafficBackend, UnsetLanePositionAndSpeedAreSumosDefaultsAndForeignRoutesAreRefused) {
+  auto backend = make_traffic_backend(BackendKind::kLibsumo);
+  backend->start(straight_options());
+  VehicleTypeSpec car;
+  car.id = "car";
+  backend->add_vehicle_type(car);
+  const RouteHandle east = backend->add_route({"east"});
+  EXPECT_EQ(east.index, 0);
+  // no lane, position or speed: SUMO's "best" lane, "base" position and "max" speed
+  backend->add_vehicle(east, "car", std::nullopt, std::nullopt, std::nullopt);
+  backend->add_vehicle(east, "car", 2, 200.0, 0.0);
+  backend->step();
+  const auto cars = backend->all_vehicles();
+  ASSERT_EQ(cars.size(), 2u);
+  EXPECT_LT(cars[0].box.center.x(), 20.0);  // departs at the start of the edge
+  EXPECT_GT(cars[0].speed, 0.0);            // at the most it can (not 0)
+  EXPECT_NEAR(cars[1].box.center.x(), 200.0 - 0.5 * car.length, 0.5);
+  EXPECT_EQ(cars[1].speed, 0.0);
+  try {
+    backend->add_vehicle(RouteHandle{5}, "car", 0, 10.0, 0.0);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("route handle 5"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(backend->add_vehicle(RouteHandle{}, "car", 0, 10.0, 0.0), InputError);
+  backend->close();
 }
 
 TEST(TrafficBackend, MissingNetFile) {
