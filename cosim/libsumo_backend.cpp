@@ -1,26 +1,22 @@
-// In-process SUMO (libsumo). The implementation is shared with the TraCI backend.
+// In-process SUMO (libsumo): SumoBackend over libsumo's classes.
 #include <libsumo/libsumo.h>
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <thread>
-#include <unordered_map>
-
-#include "core/error.h"
-#include "cosim/process_util.h"
-#include "cosim/traffic_backend.h"
-
-#define LIDARAD_SUMO_NS libsumo
-#define LIDARAD_BACKEND_CLASS LibsumoBackend
-#define LIDARAD_BACKEND_KIND BackendKind::kLibsumo
-#define LIDARAD_IS_TRACI 0
-#include "cosim/sumo_backend_impl.inc"
+#include "cosim/sumo_backend.h"
 
 namespace lidarad::cosim {
+namespace {
 
-std::unique_ptr<TrafficBackend> make_libsumo_backend() { return std::make_unique<LibsumoBackend>(); }
+struct LibsumoApi {
+  using Simulation = libsumo::Simulation;
+  using Vehicle = libsumo::Vehicle;
+  using VehicleType = libsumo::VehicleType;
+  using Route = libsumo::Route;
+  using Edge = libsumo::Edge;
+  static constexpr BackendKind kKind = BackendKind::kLibsumo;
+};
+
+}  // namespace
+
+std::unique_ptr<TrafficBackend> make_libsumo_backend() { return std::make_unique<SumoBackend<LibsumoApi>>(); }
 
 }  // namespace lidarad::cosim

@@ -1,27 +1,23 @@
-// SUMO over TraCI (libtraci): a sumo / sumo-gui server we start, or one we attach to.
+// SUMO over TraCI (libtraci): SumoBackend over libtraci's classes, for a sumo / sumo-gui server we
+// start or one we attach to.
 #include <libsumo/libtraci.h>
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <csignal>
-#include <cstdio>
-#include <filesystem>
-#include <thread>
-#include <unordered_map>
-
-#include "core/error.h"
-#include "cosim/process_util.h"
-#include "cosim/traffic_backend.h"
-
-#define LIDARAD_SUMO_NS libtraci
-#define LIDARAD_BACKEND_CLASS TraciBackend
-#define LIDARAD_BACKEND_KIND BackendKind::kTraci
-#define LIDARAD_IS_TRACI 1
-#include "cosim/sumo_backend_impl.inc"
+#include "cosim/sumo_backend.h"
 
 namespace lidarad::cosim {
+namespace {
 
-std::unique_ptr<TrafficBackend> make_traci_backend() { return std::make_unique<TraciBackend>(); }
+struct TraciApi {
+  using Simulation = libtraci::Simulation;
+  using Vehicle = libtraci::Vehicle;
+  using VehicleType = libtraci::VehicleType;
+  using Route = libtraci::Route;
+  using Edge = libtraci::Edge;
+  static constexpr BackendKind kKind = BackendKind::kTraci;
+};
+
+}  // namespace
+
+std::unique_ptr<TrafficBackend> make_traci_backend() { return std::make_unique<SumoBackend<TraciApi>>(); }
 
 }  // namespace lidarad::cosim

@@ -1,12 +1,26 @@
-// The SUMO backend, written once for both couplings. Included by libsumo_backend.cpp (with
-// LIDARAD_SUMO_NS = libsumo) and traci_backend.cpp (LIDARAD_SUMO_NS = libtraci): libsumo and
-// libtraci expose the same static API in two namespaces, so one implementation serves both.
-// Expects LIDARAD_SUMO_NS, LIDARAD_BACKEND_CLASS and LIDARAD_BACKEND_KIND to be defined.
+// The SUMO backend, written once for both couplings: libsumo (in process) and libtraci (a sumo
+// server over TraCI) expose the same static API in two namespaces, and SumoBackend<Api> is
+// instantiated once for each, in libsumo_backend.cpp and traci_backend.cpp (the only files that
+// include this header; each includes its coupling's SUMO header first).
+#pragma once
+
+#include <libsumo/TraCIDefs.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "cosim/process_util.h"
+#include "cosim/traffic_backend.h"
 
 namespace lidarad::cosim {
 namespace {
-
-namespace sumo = LIDARAD_SUMO_NS;
 
 constexpr const char* kEgoId = "ego";
 constexpr const char* kBackgroundPrefix = "bg";
@@ -34,15 +48,19 @@ int handle_of(const std::string& id) {
 
 }  // namespace
 
-class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
+/// The TrafficBackend over one of SUMO's two couplings. `Api` names the coupling's classes:
+/// Simulation, Vehicle, VehicleType, Route and Edge (libsumo's or libtraci's, which share one
+/// static interface) and kKind, its BackendKind.
+template <typename Api>
+class SumoBackend final : public TrafficBackend {
  public:
-  LIDARAD_BACKEND_CLASS();
-  ~LIDARAD_BACKEND_CLASS() override;
+  SumoBackend();
+  ~SumoBackend() override;
 
   void start(const SumoStartOptions& options) override;
   void close() override;
   bool is_running() const override { return running_; }
-  BackendKind kind() const override { return LIDARAD_BACKEND_KIND; }
+  BackendKind kind() const override { return Api::kKind; }
   void step() override;
   double time() const override;
   void add_vehicle_type(const VehicleTypeSpec& type) override;
@@ -94,20 +112,18 @@ class LIDARAD_BACKEND_CLASS final : public TrafficBackend {
   bool kinematic_route_added_ = false;
 };
 
-}  // namespace lidarad::cosim
-
-namespace lidarad::cosim {
-
-LIDARAD_BACKEND_CLASS::LIDARAD_BACKEND_CLASS() {
+template <typename Api>
+SumoBackend<Api>::SumoBackend() {
   static int counter = 0;
   label_ = std::string("lidarad") + std::to_string(counter++);
-#if LIDARAD_IS_TRACI
-  // a server that dies must surface as an exception on the socket, not kill us with SIGPIPE
-  std::signal(SIGPIPE, SIG_IGN);
-#endif
+  if constexpr (Api::kKind == BackendKind::kTraci) {
+    // a server that dies must surface as an exception on the socket, not kill us with SIGPIPE
+    std::signal(SIGPIPE, SIG_IGN);
+  }
 }
 
-LIDARAD_BACKEND_CLASS::~LIDARAD_BACKEND_CLASS() {
+template <typename Api>
+SumoBackend<Api>::~SumoBackend() {
   try {
     close();
   } catch (...) {
@@ -115,32 +131,35 @@ LIDARAD_BACKEND_CLASS::~LIDARAD_BACKEND_CLASS() {
   }
 }
 
-void LIDARAD_BACKEND_CLASS::fail(const std::string& what, const std::exception& e) const {
-#if LIDARAD_IS_TRACI
-  std::string server = " (SUMO server";
-  if (server_pid_ > 0) server += " pid " + std::to_string(server_pid_);
-  if (port_ > 0) server += ", port " + std::to_string(port_);
-  server += ")";
-  std::string log_tail = read_tail(server_log_, 2000);
-  throw BackendError(what + server + ": " + e.what() + (log_tail.empty() ? "" : "\nSUMO's output:\n" + log_tail));
-#else
-  throw BackendError(what + " (libsumo): " + e.what());
-#endif
+template <typename Api>
+void SumoBackend<Api>::fail(const std::string& what, const std::exception& e) const {
+  if constexpr (Api::kKind == BackendKind::kTraci) {
+    std::string server = " (SUMO server";
+    if (server_pid_ > 0) server += " pid " + std::to_string(server_pid_);
+    if (port_ > 0) server += ", port " + std::to_string(port_);
+    server += ")";
+    std::string log_tail = read_tail(server_log_, 2000);
+    throw BackendError(what + server + ": " + e.what() + (log_tail.empty() ? "" : "\nSUMO's output:\n" + log_tail));
+  } else {
+    throw BackendError(what + " (libsumo): " + e.what());
+  }
 }
 
-void LIDARAD_BACKEND_CLASS::select() const {
-#if LIDARAD_IS_TRACI
-  sumo::Simulation::switchConnection(label_);
-#endif
+template <typename Api>
+void SumoBackend<Api>::select() const {
+  if constexpr (Api::kKind == BackendKind::kTraci) {
+    Api::Simulation::switchConnection(label_);
+  }
 }
 
-void LIDARAD_BACKEND_CLASS::start(const SumoStartOptions& options) {
+template <typename Api>
+void SumoBackend<Api>::start(const SumoStartOptions& options) {
   if (options.net_file.empty()) throw InputError("SUMO: no net file given");
   if (!std::filesystem::exists(options.net_file))
     throw InputError(options.net_file + ": SUMO net file not found");
-  if (LIDARAD_BACKEND_KIND == BackendKind::kLibsumo && (options.gui || options.attach_port > 0))
+  if (Api::kKind == BackendKind::kLibsumo && (options.gui || options.attach_port > 0))
     throw InputError("SUMO: --gui and --attach need the TraCI backend (--backend traci)");
-  const bool reload = running_ && LIDARAD_BACKEND_KIND == BackendKind::kLibsumo;
+  const bool reload = running_ && Api::kKind == BackendKind::kLibsumo;
   if (running_ && !reload) close();
   options_ = options;
   ego_added_ = ego_present_ = false;
@@ -154,7 +173,7 @@ void LIDARAD_BACKEND_CLASS::start(const SumoStartOptions& options) {
   next_route_ = 0;
   try {
     if (reload) {
-      sumo::Simulation::load(sumo_arguments(options));
+      Api::Simulation::load(sumo_arguments(options));
     } else {
       launch(options);
     }
@@ -169,99 +188,102 @@ void LIDARAD_BACKEND_CLASS::start(const SumoStartOptions& options) {
   running_ = true;
 }
 
-void LIDARAD_BACKEND_CLASS::launch(const SumoStartOptions& options) {
-#if LIDARAD_IS_TRACI
-  if (options.attach_port > 0) {
-    port_ = options.attach_port;
-    server_pid_ = -1;
-    sumo::Simulation::init(port_, 10, "localhost", label_);
-    // an attached server (e.g. sumo-gui --remote-port N) was started with its own net: load ours
-    sumo::Simulation::load(sumo_arguments(options));
-    return;
-  }
-  std::string binary = options.sumo_binary.empty() ? (options.gui ? "sumo-gui" : "sumo") : options.sumo_binary;
-  const std::string resolved = find_executable(binary);
-  if (resolved.empty())
-    throw InputError("SUMO binary '" + binary + "' not found (is the 'sumo' package installed? "
-                     "scripts/setup.sh installs it)");
-  if (options.server_port > 0) {
-    if (!port_is_free(options.server_port))
-      throw InputError("TraCI port " + std::to_string(options.server_port) + " is in use; choose another "
-                       "with --port or leave it at 0 for a free one");
-    port_ = options.server_port;
-  } else {
-    port_ = find_free_port();
-  }
-  std::vector<std::string> args = {resolved};
-  for (const auto& a : sumo_arguments(options)) args.push_back(a);
-  args.push_back("--remote-port");
-  args.push_back(std::to_string(port_));
-  if (options.gui) {
-    args.push_back("--start");
-    args.push_back("--quit-on-end");
-  }
-  server_log_ = make_temp_path("lidarad-sumo-" + std::to_string(port_) + ".log");
-  server_pid_ = spawn_process(args, server_log_);
-  // retry the connection until the server listens; give up early if it exited
-  for (int attempt = 0;; ++attempt) {
-    if (!process_alive(server_pid_)) {
-      const int pid = server_pid_;
+template <typename Api>
+void SumoBackend<Api>::launch(const SumoStartOptions& options) {
+  if constexpr (Api::kKind == BackendKind::kTraci) {
+    if (options.attach_port > 0) {
+      port_ = options.attach_port;
       server_pid_ = -1;
-      throw BackendError("SUMO server " + resolved + " (pid " + std::to_string(pid) +
-                         ") exited during start-up:\n" + read_tail(server_log_, 2000));
+      Api::Simulation::init(port_, 10, "localhost", label_);
+      // an attached server (e.g. sumo-gui --remote-port N) was started with its own net: load ours
+      Api::Simulation::load(sumo_arguments(options));
+      return;
     }
+    std::string binary = options.sumo_binary.empty() ? (options.gui ? "sumo-gui" : "sumo") : options.sumo_binary;
+    const std::string resolved = find_executable(binary);
+    if (resolved.empty())
+      throw InputError("SUMO binary '" + binary + "' not found (is the 'sumo' package installed? "
+                       "scripts/setup.sh installs it)");
+    if (options.server_port > 0) {
+      if (!port_is_free(options.server_port))
+        throw InputError("TraCI port " + std::to_string(options.server_port) + " is in use; choose another "
+                         "with --port or leave it at 0 for a free one");
+      port_ = options.server_port;
+    } else {
+      port_ = find_free_port();
+    }
+    std::vector<std::string> args = {resolved};
+    for (const auto& a : sumo_arguments(options)) args.push_back(a);
+    args.push_back("--remote-port");
+    args.push_back(std::to_string(port_));
+    if (options.gui) {
+      args.push_back("--start");
+      args.push_back("--quit-on-end");
+    }
+    server_log_ = make_temp_path("lidarad-sumo-" + std::to_string(port_) + ".log");
+    server_pid_ = spawn_process(args, server_log_);
+    // retry the connection until the server listens; give up early if it exited
+    for (int attempt = 0;; ++attempt) {
+      if (!process_alive(server_pid_)) {
+        const int pid = server_pid_;
+        server_pid_ = -1;
+        throw BackendError("SUMO server " + resolved + " (pid " + std::to_string(pid) +
+                           ") exited during start-up:\n" + read_tail(server_log_, 2000));
+      }
+      try {
+        Api::Simulation::init(port_, 0, "localhost", label_);
+        break;
+      } catch (const std::exception& e) {
+        if (attempt > 200) fail("could not connect to the SUMO server", e);
+        std::this_thread::sleep_for(std::chrono::milliseconds(25));
+      }
+    }
+  } else {
+    if (libsumo_instances()++ > 0) {
+      --libsumo_instances();
+      throw InputError("libsumo allows one simulation per process; use --backend traci for several");
+    }
+    std::vector<std::string> args = {"sumo"};
+    for (const auto& a : sumo_arguments(options)) args.push_back(a);
     try {
-      sumo::Simulation::init(port_, 0, "localhost", label_);
-      break;
-    } catch (const std::exception& e) {
-      if (attempt > 200) fail("could not connect to the SUMO server", e);
-      std::this_thread::sleep_for(std::chrono::milliseconds(25));
+      Api::Simulation::start(args);
+    } catch (...) {
+      --libsumo_instances();
+      throw;
     }
   }
-#else
-  if (libsumo_instances()++ > 0) {
-    --libsumo_instances();
-    throw InputError("libsumo allows one simulation per process; use --backend traci for several");
-  }
-  std::vector<std::string> args = {"sumo"};
-  for (const auto& a : sumo_arguments(options)) args.push_back(a);
-  try {
-    sumo::Simulation::start(args);
-  } catch (...) {
-    --libsumo_instances();
-    throw;
-  }
-#endif
 }
 
-void LIDARAD_BACKEND_CLASS::close() {
+template <typename Api>
+void SumoBackend<Api>::close() {
   if (!running_) return;
   running_ = false;
   try {
     select();
-    sumo::Simulation::close();
+    Api::Simulation::close();
   } catch (const std::exception&) {
     // the server may already be gone; nothing else to release on the SUMO side
   }
-#if LIDARAD_IS_TRACI
-  if (server_pid_ > 0) {
-    stop_process(server_pid_);
-    server_pid_ = -1;
+  if constexpr (Api::kKind == BackendKind::kTraci) {
+    if (server_pid_ > 0) {
+      stop_process(server_pid_);
+      server_pid_ = -1;
+    }
+    if (!server_log_.empty()) std::remove(server_log_.c_str());
+  } else {
+    --libsumo_instances();
   }
-  if (!server_log_.empty()) std::remove(server_log_.c_str());
-#else
-  --libsumo_instances();
-#endif
 }
 
-void LIDARAD_BACKEND_CLASS::step() {
+template <typename Api>
+void SumoBackend<Api>::step() {
   if (!running_) throw BackendError("SUMO step called before start()");
   try {
     select();
-    sumo::Simulation::step();
+    Api::Simulation::step();
     // count background arrivals, notice a dropped ego
     arrived_last_step_ = 0;
-    for (const auto& id : sumo::Simulation::getArrivedIDList()) {
+    for (const auto& id : Api::Simulation::getArrivedIDList()) {
       if (id == kEgoId) {
         ego_present_ = false;
       } else {
@@ -269,10 +291,10 @@ void LIDARAD_BACKEND_CLASS::step() {
       }
     }
     if (ego_added_ && !ego_present_) {
-      for (const auto& id : sumo::Simulation::getDepartedIDList())
+      for (const auto& id : Api::Simulation::getDepartedIDList())
         if (id == kEgoId) ego_present_ = true;
     }
-    background_count_ = sumo::Vehicle::getIDCount() + static_cast<int>(sumo::Simulation::getPendingVehicles().size()) -
+    background_count_ = Api::Vehicle::getIDCount() + static_cast<int>(Api::Simulation::getPendingVehicles().size()) -
                         (ego_present_ ? 1 : 0);
     read_context();
   } catch (const std::exception& e) {
@@ -281,38 +303,42 @@ void LIDARAD_BACKEND_CLASS::step() {
   time_cache_ += options_.step_length;
 }
 
-double LIDARAD_BACKEND_CLASS::time() const { return time_cache_; }
+template <typename Api>
+double SumoBackend<Api>::time() const { return time_cache_; }
 
-void LIDARAD_BACKEND_CLASS::add_vehicle_type(const VehicleTypeSpec& type) {
+template <typename Api>
+void SumoBackend<Api>::add_vehicle_type(const VehicleTypeSpec& type) {
   try {
     select();
-    sumo::VehicleType::copy("DEFAULT_VEHTYPE", type.id);
-    sumo::VehicleType::setLength(type.id, type.length);
-    sumo::VehicleType::setWidth(type.id, type.width);
-    sumo::VehicleType::setMaxSpeed(type.id, type.max_speed);
-    sumo::VehicleType::setAccel(type.id, type.accel);
-    sumo::VehicleType::setDecel(type.id, type.decel);
-    sumo::VehicleType::setTau(type.id, type.tau);
-    sumo::VehicleType::setMinGap(type.id, type.min_gap);
-    sumo::VehicleType::setSpeedFactor(type.id, 1.0);
-    sumo::VehicleType::setSpeedDeviation(type.id, 0.0);
+    Api::VehicleType::copy("DEFAULT_VEHTYPE", type.id);
+    Api::VehicleType::setLength(type.id, type.length);
+    Api::VehicleType::setWidth(type.id, type.width);
+    Api::VehicleType::setMaxSpeed(type.id, type.max_speed);
+    Api::VehicleType::setAccel(type.id, type.accel);
+    Api::VehicleType::setDecel(type.id, type.decel);
+    Api::VehicleType::setTau(type.id, type.tau);
+    Api::VehicleType::setMinGap(type.id, type.min_gap);
+    Api::VehicleType::setSpeedFactor(type.id, 1.0);
+    Api::VehicleType::setSpeedDeviation(type.id, 0.0);
   } catch (const std::exception& e) {
     fail("could not add vehicle type " + type.id, e);
   }
 }
 
-std::string LIDARAD_BACKEND_CLASS::route_id(RouteHandle route) const {
+template <typename Api>
+std::string SumoBackend<Api>::route_id(RouteHandle route) const {
   if (!route.valid() || route.index >= next_route_)
     throw InputError("SUMO: route handle " + std::to_string(route.index) + " was not made by add_route");
   return kRoutePrefix + std::to_string(route.index);
 }
 
-RouteHandle LIDARAD_BACKEND_CLASS::add_route(const std::vector<std::string>& edges) {
+template <typename Api>
+RouteHandle SumoBackend<Api>::add_route(const std::vector<std::string>& edges) {
   const RouteHandle route{next_route_};
   const std::string id = kRoutePrefix + std::to_string(route.index);
   try {
     select();
-    sumo::Route::add(id, edges);
+    Api::Route::add(id, edges);
   } catch (const std::exception& e) {
     fail("could not add a route from edge " + (edges.empty() ? std::string("(none)") : edges.front()), e);
   }
@@ -320,14 +346,15 @@ RouteHandle LIDARAD_BACKEND_CLASS::add_route(const std::vector<std::string>& edg
   return route;
 }
 
-int LIDARAD_BACKEND_CLASS::add_vehicle(RouteHandle route, const std::string& type_id, std::optional<int> lane,
+template <typename Api>
+int SumoBackend<Api>::add_vehicle(RouteHandle route, const std::string& type_id, std::optional<int> lane,
                                        std::optional<double> pos, std::optional<double> speed) {
   const std::string rid = route_id(route);
   const int handle = next_handle_++;
   const std::string id = kBackgroundPrefix + std::to_string(handle);
   try {
     select();
-    sumo::Vehicle::add(id, rid, type_id, "now", lane ? std::to_string(*lane) : "best", pos ? format_number(*pos) : "base",
+    Api::Vehicle::add(id, rid, type_id, "now", lane ? std::to_string(*lane) : "best", pos ? format_number(*pos) : "base",
                        speed ? format_number(*speed) : "max");
   } catch (const std::exception& e) {
     fail("could not add vehicle " + id + " on route " + rid, e);
@@ -335,7 +362,8 @@ int LIDARAD_BACKEND_CLASS::add_vehicle(RouteHandle route, const std::string& typ
   return handle;
 }
 
-int LIDARAD_BACKEND_CLASS::add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed,
+template <typename Api>
+int SumoBackend<Api>::add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed,
                                                  double length) {
   const int handle = next_handle_++;
   const std::string id = kBackgroundPrefix + std::to_string(handle);
@@ -343,12 +371,12 @@ int LIDARAD_BACKEND_CLASS::add_kinematic_vehicle(const std::string& type_id, con
     select();
     if (!kinematic_route_added_) {
       // any edge will do: the vehicle is placed exactly every step and never follows a route
-      sumo::Route::add("kinematic_route", {sumo::Edge::getIDList().front()});
+      Api::Route::add("kinematic_route", {Api::Edge::getIDList().front()});
       kinematic_route_added_ = true;
     }
-    sumo::Vehicle::add(id, "kinematic_route", type_id, "now", "first", "base", "0");
-    sumo::Vehicle::setSpeedMode(id, 0);
-    sumo::Vehicle::setLaneChangeMode(id, 0);
+    Api::Vehicle::add(id, "kinematic_route", type_id, "now", "first", "base", "0");
+    Api::Vehicle::setSpeedMode(id, 0);
+    Api::Vehicle::setLaneChangeMode(id, 0);
   } catch (const std::exception& e) {
     fail("could not add log vehicle " + id, e);
   }
@@ -356,14 +384,15 @@ int LIDARAD_BACKEND_CLASS::add_kinematic_vehicle(const std::string& type_id, con
   return handle;
 }
 
-void LIDARAD_BACKEND_CLASS::move_vehicle(int handle, const Pose2& pose, double speed, double length) {
+template <typename Api>
+void SumoBackend<Api>::move_vehicle(int handle, const Pose2& pose, double speed, double length) {
   const std::string id = kBackgroundPrefix + std::to_string(handle);
   const double fx = pose.x + 0.5 * length * std::cos(pose.heading);
   const double fy = pose.y + 0.5 * length * std::sin(pose.heading);
   try {
     select();
-    sumo::Vehicle::moveToXY(id, "", -1, fx, fy, sumo_from_heading(pose.heading), 2, kMatchThreshold);
-    sumo::Vehicle::setSpeed(id, std::max(0.0, speed));
+    Api::Vehicle::moveToXY(id, "", -1, fx, fy, sumo_from_heading(pose.heading), 2, kMatchThreshold);
+    Api::Vehicle::setSpeed(id, std::max(0.0, speed));
   } catch (const libsumo::FatalTraCIError& e) {
     fail("SUMO connection lost while moving " + id, e);
   } catch (const std::exception&) {
@@ -372,23 +401,25 @@ void LIDARAD_BACKEND_CLASS::move_vehicle(int handle, const Pose2& pose, double s
   }
 }
 
-void LIDARAD_BACKEND_CLASS::remove_vehicle(int handle) {
+template <typename Api>
+void SumoBackend<Api>::remove_vehicle(int handle) {
   try {
     select();
-    sumo::Vehicle::remove(kBackgroundPrefix + std::to_string(handle));
+    Api::Vehicle::remove(kBackgroundPrefix + std::to_string(handle));
   } catch (const std::exception& e) {
     fail("could not remove vehicle bg" + std::to_string(handle), e);
   }
 }
 
-void LIDARAD_BACKEND_CLASS::set_frozen(int handle, bool frozen) {
+template <typename Api>
+void SumoBackend<Api>::set_frozen(int handle, bool frozen) {
   const std::string id = kBackgroundPrefix + std::to_string(handle);
   // SUMO's default lane-change mode (LC2013 with every motivation, respecting others)
   constexpr int kDefaultLaneChangeMode = 1621;
   try {
     select();
-    sumo::Vehicle::setSpeed(id, frozen ? 0.0 : -1.0);
-    sumo::Vehicle::setLaneChangeMode(id, frozen ? 0 : kDefaultLaneChangeMode);
+    Api::Vehicle::setSpeed(id, frozen ? 0.0 : -1.0);
+    Api::Vehicle::setLaneChangeMode(id, frozen ? 0 : kDefaultLaneChangeMode);
   } catch (const libsumo::FatalTraCIError& e) {
     fail("SUMO connection lost while (un)freezing " + id, e);
   } catch (const std::exception&) {
@@ -396,15 +427,16 @@ void LIDARAD_BACKEND_CLASS::set_frozen(int handle, bool frozen) {
   }
 }
 
-void LIDARAD_BACKEND_CLASS::add_ego(RouteHandle route, const std::string& type_id, int lane, double pos,
+template <typename Api>
+void SumoBackend<Api>::add_ego(RouteHandle route, const std::string& type_id, int lane, double pos,
                                     double speed) {
   const std::string rid = route_id(route);
   try {
     select();
-    sumo::Vehicle::add(kEgoId, rid, type_id, "now", std::to_string(lane), format_number(pos),
+    Api::Vehicle::add(kEgoId, rid, type_id, "now", std::to_string(lane), format_number(pos),
                        format_number(speed));
-    sumo::Vehicle::setSpeedMode(kEgoId, 0);
-    sumo::Vehicle::setLaneChangeMode(kEgoId, 0);
+    Api::Vehicle::setSpeedMode(kEgoId, 0);
+    Api::Vehicle::setLaneChangeMode(kEgoId, 0);
   } catch (const std::exception& e) {
     fail("could not add the ego on route " + rid, e);
   }
@@ -414,7 +446,8 @@ void LIDARAD_BACKEND_CLASS::add_ego(RouteHandle route, const std::string& type_i
   ego_present_ = false;
 }
 
-bool LIDARAD_BACKEND_CLASS::move_ego(const Pose2& centre, double speed, double length) {
+template <typename Api>
+bool SumoBackend<Api>::move_ego(const Pose2& centre, double speed, double length) {
   if (!ego_added_) throw BackendError("move_ego called before add_ego");
   const double fx = centre.x + 0.5 * length * std::cos(centre.heading);
   const double fy = centre.y + 0.5 * length * std::sin(centre.heading);
@@ -423,7 +456,7 @@ bool LIDARAD_BACKEND_CLASS::move_ego(const Pose2& centre, double speed, double l
   if (!ego_present_) {
     bool known = true;
     try {
-      sumo::Vehicle::getRouteIndex(kEgoId);
+      Api::Vehicle::getRouteIndex(kEgoId);
     } catch (const libsumo::FatalTraCIError& e) {
       fail("SUMO connection lost while moving the ego", e);
     } catch (const std::exception&) {
@@ -432,17 +465,17 @@ bool LIDARAD_BACKEND_CLASS::move_ego(const Pose2& centre, double speed, double l
     if (!known) {
       // SUMO dropped the ego (it arrived or was removed): insert it again on its route
       try {
-        sumo::Vehicle::add(kEgoId, ego_route_, ego_type_, "now", "best", "base", "0");
-        sumo::Vehicle::setSpeedMode(kEgoId, 0);
-        sumo::Vehicle::setLaneChangeMode(kEgoId, 0);
+        Api::Vehicle::add(kEgoId, ego_route_, ego_type_, "now", "best", "base", "0");
+        Api::Vehicle::setSpeedMode(kEgoId, 0);
+        Api::Vehicle::setLaneChangeMode(kEgoId, 0);
       } catch (const std::exception& e) {
         fail("could not re-insert the ego", e);
       }
     }
   }
   try {
-    sumo::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 1, kMatchThreshold);
-    sumo::Vehicle::setSpeed(kEgoId, std::max(0.0, speed));
+    Api::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 1, kMatchThreshold);
+    Api::Vehicle::setSpeed(kEgoId, std::max(0.0, speed));
     return true;
   } catch (const libsumo::FatalTraCIError& e) {
     fail("SUMO connection lost while moving the ego", e);
@@ -450,8 +483,8 @@ bool LIDARAD_BACKEND_CLASS::move_ego(const Pose2& centre, double speed, double l
     // not mappable onto its route (e.g. far off it): place it exactly instead
   }
   try {
-    sumo::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 2, kMatchThreshold);
-    sumo::Vehicle::setSpeed(kEgoId, std::max(0.0, speed));
+    Api::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 2, kMatchThreshold);
+    Api::Vehicle::setSpeed(kEgoId, std::max(0.0, speed));
     return true;
   } catch (const libsumo::FatalTraCIError& e) {
     fail("SUMO connection lost while moving the ego", e);
@@ -460,11 +493,12 @@ bool LIDARAD_BACKEND_CLASS::move_ego(const Pose2& centre, double speed, double l
   }
 }
 
-void LIDARAD_BACKEND_CLASS::remove_ego() {
+template <typename Api>
+void SumoBackend<Api>::remove_ego() {
   if (!ego_added_) return;
   try {
     select();
-    sumo::Vehicle::remove(kEgoId);
+    Api::Vehicle::remove(kEgoId);
   } catch (const std::exception& e) {
     fail("could not remove the ego", e);
   }
@@ -472,35 +506,36 @@ void LIDARAD_BACKEND_CLASS::remove_ego() {
   nearby_.clear();
 }
 
-void LIDARAD_BACKEND_CLASS::read_context() {
+template <typename Api>
+void SumoBackend<Api>::read_context() {
   // Vehicles around the ego, read with plain getters and filtered by centre distance here. A
   // SUMO context subscription gives the same list but costs ~0.1 ms per step inside libsumo;
   // the getters cost ~1 us per vehicle. Sizes are read once per vehicle.
   nearby_.clear();
   if (!ego_present_) return;
-  const auto ego_pos = sumo::Vehicle::getPosition(kEgoId);
-  const double ego_heading = heading_from_sumo(sumo::Vehicle::getAngle(kEgoId));
-  const double ego_len = sumo::Vehicle::getLength(kEgoId);
+  const auto ego_pos = Api::Vehicle::getPosition(kEgoId);
+  const double ego_heading = heading_from_sumo(Api::Vehicle::getAngle(kEgoId));
+  const double ego_len = Api::Vehicle::getLength(kEgoId);
   const Eigen::Vector2d ego_centre = Eigen::Vector2d(ego_pos.x, ego_pos.y) -
                                      0.5 * ego_len * Eigen::Vector2d(std::cos(ego_heading), std::sin(ego_heading));
   ego_centre_ = ego_centre;
-  for (const auto& id : sumo::Vehicle::getIDList()) {
+  for (const auto& id : Api::Vehicle::getIDList()) {
     if (id == kEgoId) continue;
-    const auto pos = sumo::Vehicle::getPosition(id);
+    const auto pos = Api::Vehicle::getPosition(id);
     const Eigen::Vector2d front(pos.x, pos.y);
     if ((front - ego_centre).squaredNorm() > (options_.context_radius + 12.0) * (options_.context_radius + 12.0)) continue;
     TrafficVehicle v;
     v.handle = handle_of(id);
     auto size = sizes_.find(v.handle);
     if (size == sizes_.end())
-      size = sizes_.emplace(v.handle, std::make_pair(sumo::Vehicle::getLength(id), sumo::Vehicle::getWidth(id))).first;
+      size = sizes_.emplace(v.handle, std::make_pair(Api::Vehicle::getLength(id), Api::Vehicle::getWidth(id))).first;
     v.box.length = size->second.first;
     v.box.width = size->second.second;
-    v.box.heading = heading_from_sumo(sumo::Vehicle::getAngle(id));
+    v.box.heading = heading_from_sumo(Api::Vehicle::getAngle(id));
     // SUMO reports the front bumper: move back half a length to the centre
     v.box.center = front - 0.5 * v.box.length * Eigen::Vector2d(std::cos(v.box.heading), std::sin(v.box.heading));
     if ((v.box.center - ego_centre).norm() > options_.context_radius) continue;
-    v.speed = sumo::Vehicle::getSpeed(id);
+    v.speed = Api::Vehicle::getSpeed(id);
     nearby_.push_back(v);
   }
   // a stable order (by handle) so that everything downstream is deterministic
@@ -508,19 +543,20 @@ void LIDARAD_BACKEND_CLASS::read_context() {
             [](const TrafficVehicle& a, const TrafficVehicle& b) { return a.handle < b.handle; });
 }
 
-std::vector<TrafficVehicle> LIDARAD_BACKEND_CLASS::all_vehicles() const {
+template <typename Api>
+std::vector<TrafficVehicle> SumoBackend<Api>::all_vehicles() const {
   std::vector<TrafficVehicle> out;
   try {
     select();
-    for (const auto& id : sumo::Vehicle::getIDList()) {
+    for (const auto& id : Api::Vehicle::getIDList()) {
       if (id == kEgoId) continue;
       TrafficVehicle v;
       v.handle = handle_of(id);
-      const auto pos = sumo::Vehicle::getPosition(id);
-      v.box.heading = heading_from_sumo(sumo::Vehicle::getAngle(id));
-      v.box.length = sumo::Vehicle::getLength(id);
-      v.box.width = sumo::Vehicle::getWidth(id);
-      v.speed = sumo::Vehicle::getSpeed(id);
+      const auto pos = Api::Vehicle::getPosition(id);
+      v.box.heading = heading_from_sumo(Api::Vehicle::getAngle(id));
+      v.box.length = Api::Vehicle::getLength(id);
+      v.box.width = Api::Vehicle::getWidth(id);
+      v.speed = Api::Vehicle::getSpeed(id);
       v.box.center = Eigen::Vector2d(pos.x, pos.y) -
                      0.5 * v.box.length * Eigen::Vector2d(std::cos(v.box.heading), std::sin(v.box.heading));
       out.push_back(v);
