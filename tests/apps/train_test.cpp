@@ -29,23 +29,29 @@
 namespace lidarad::apps {
 namespace {
 
-TEST(Train, RunsCheckpointsAndResumes) {
-  const std::string dir = testing::temp_dir("train");
+// a small SAC run on straight_net in a fresh folder `name` (run directory <dir>/run), no progress lines
+TrainOptions small_sac_run(const std::string& name, uint64_t seed) {
+  const std::string dir = testing::temp_dir(name);
   const std::string cfg = dir + "/sac.yaml";
   std::ofstream(cfg) << "hidden_sizes: [32, 32]\nbatch_size: 32\nwarmup_steps: 100\nreplay_capacity: 5000\n";
   TrainOptions o;
   o.agent = "sac";
   o.scenario = testing::scenario_path("straight_net");
-  o.density = 0.1;
-  o.steps = 300;
-  o.seed = 3;
+  o.seed = seed;
   o.out = dir + "/run";
   o.agent_config = cfg;
-  o.eval_every = 200;
   o.eval_episodes = 1;
+  o.progress = false;
+  return o;
+}
+
+TEST(Train, RunsCheckpointsAndResumes) {
+  TrainOptions o = small_sac_run("train", 3);
+  o.density = 0.1;
+  o.steps = 300;
+  o.eval_every = 200;
   o.checkpoint_every = 150;
   o.log_every = 100;
-  o.progress = false;
   const auto a = run_train(o);
   EXPECT_EQ(a.env_steps, 300);
   EXPECT_FALSE(a.interrupted);
@@ -82,22 +88,12 @@ TEST(Train, RunsCheckpointsAndResumes) {
 // that would otherwise run first (minutes of episodes for a slow policy). The signal is sent once
 // the run has written its first train record, so the test waits on the run, not on a clock.
 TEST(Train, StopSignalWritesACheckpointWithoutEvaluatingFirst) {
-  const std::string dir = testing::temp_dir("train-stop");
-  const std::string cfg = dir + "/sac.yaml";
-  std::ofstream(cfg) << "hidden_sizes: [32, 32]\nbatch_size: 32\nwarmup_steps: 100\nreplay_capacity: 5000\n";
-  TrainOptions o;
-  o.agent = "sac";
-  o.scenario = testing::scenario_path("straight_net");
+  TrainOptions o = small_sac_run("train-stop", 4);
   o.density = 0.0;
   o.steps = 100000;
-  o.seed = 4;
-  o.out = dir + "/run";
-  o.agent_config = cfg;
   o.eval_every = 1;  // an evaluation is due at every episode end
-  o.eval_episodes = 1;
   o.checkpoint_every = 100000;
   o.log_every = 50;
-  o.progress = false;
   std::thread stopper([&] {
     for (;;) {
       std::ifstream m(o.out + "/metrics.jsonl");
