@@ -1,4 +1,4 @@
-// Tests of networks/importers.{h,cpp} on real OpenStreetMap files that Debian packages install
+// Tests of the importers (networks/importers.h) on real OpenStreetMap files that Debian packages install
 // (tests/data/MANIFEST.md lists them with package and licence; scripts/setup.sh installs the
 // packages). Real netconvert, real SUMO. A missing file skips the test, or fails it when CI=true.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Tests of networks/importers.{h,cpp}: real netconvert on the real third-party files of
+// Tests of the importers (networks/importers.h): real netconvert on the real third-party files of
 // ../shared/data (see its MANIFEST.md). Without that folder the tests skip, or fail when CI=true.
 #include "networks/importers.h"
 
