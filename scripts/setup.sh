@@ -14,6 +14,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-pandas
+  python-osmnx-doc bzip2  # real OSM test nets (tests/data/MANIFEST.md)
   python3-dev pybind11-dev python3-pybind11
 )
 
