@@ -51,7 +51,12 @@ RawmStep rawm_advance(const torch::Tensor& u_prev, const torch::Tensor& du, doub
   check_eps(eps);
   const double bound = std::atanh(1.0 - eps);
   RawmStep step;
-  step.u = (u_prev + du).clamp(-bound, bound);
+  // the clamp passes its gradient straight through: a plain clamp has zero gradient for every
+  // residual that points past the bound, so an actor whose u sits at the bound (measured: full
+  // brake at -(1 - eps) for whole episodes, docs/learning-runs.md) never learns to leave it through
+  // the pathwise objective. The value is the clamped one either way.
+  const auto raw = u_prev + du;
+  step.u = raw + (raw.clamp(-bound, bound) - raw).detach();
   step.a = torch::tanh(step.u);
   return step;
 }

@@ -67,6 +67,20 @@ TEST(LidarAdRawm, AdvanceCarriesUAsTheExecutedActionWould) {
   EXPECT_NEAR(step.u[1].item<double>(), 0.5, 1e-12);
 }
 
+// u is clamped to the latent domain, but the clamp passes its gradient through: at the bound a
+// residual pointing outward still learns (a plain clamp's zero gradient made the bound absorbing)
+TEST(LidarAdRawm, AdvanceClampsUButKeepsItsGradientAtTheBound) {
+  const double eps = 0.02, bound = std::atanh(1.0 - eps);
+  const auto u_prev = torch::tensor({-bound, 0.0, bound}, torch::kDouble);
+  auto du = torch::tensor({-0.25, 0.1, 0.25}, torch::kDouble).requires_grad_(true);
+  const auto step = rawm_advance(u_prev, du, eps);
+  EXPECT_NEAR(step.u[0].item<double>(), -bound, 1e-12);
+  EXPECT_NEAR(step.u[1].item<double>(), 0.1, 1e-12);
+  EXPECT_NEAR(step.u[2].item<double>(), bound, 1e-12);
+  step.u.sum().backward();
+  EXPECT_TRUE(torch::allclose(du.grad(), torch::ones_like(du)));
+}
+
 TEST(LidarAdRawm, ResidualActorHeadIsBoundedNormal) {
   torch::manual_seed(0);
   RawmOptions o;
