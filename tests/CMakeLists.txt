@@ -25,4 +25,7 @@ if(LIDARAD_BUILD_MODEL)
     target_precompile_headers(model_tests PRIVATE <torch/torch.h>)
   endif()
   lidarad_test_suite(apps_tests ${CMAKE_CURRENT_SOURCE_DIR}/apps/*_test.cpp lidarad_app_lib)
+  # import_cli_test.cpp runs the built program
+  target_compile_definitions(apps_tests PRIVATE LIDARAD_BIN="$<TARGET_FILE:lidarad>")
+  add_dependencies(apps_tests lidarad)
 endif()
