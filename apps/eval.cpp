@@ -21,6 +21,11 @@ std::vector<uint64_t> evaluation_seeds(const cosim::ScenarioSpec& spec, int epis
   std::vector<uint64_t> seeds;
   if (seed) {
     const int n = episodes > 0 ? episodes : static_cast<int>(spec.eval_seeds.size());
+    constexpr uint64_t kMaxSumoSeed = 2147483647;  // SUMO reads --seed as a 32-bit int
+    if (*seed > kMaxSumoSeed || static_cast<uint64_t>(n) > kMaxSumoSeed - *seed + 1)
+      throw InputError("--seed " + std::to_string(*seed) + " with " + std::to_string(n) +
+                       " episodes runs seeds past " + std::to_string(kMaxSumoSeed) +
+                       ", the largest SUMO takes");
     for (int i = 0; i < n; ++i) seeds.push_back(*seed + static_cast<uint64_t>(i));
     return seeds;
   }

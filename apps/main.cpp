@@ -17,18 +17,47 @@
 
 namespace {
 
+// SUMO reads --seed as a 32-bit int: larger seeds (or negative ones, which an unsigned option
+// would wrap) are refused at the command line.
+constexpr long long kMaxSeed = 2147483647;
+
+// CLI11 checks with plain messages ("--episodes: must be an integer >= 1, got 0").
+CLI::Validator integer_at_least(long long min) {
+  return CLI::Validator(
+      [min](std::string& text) {
+        long long v = 0;
+        if (CLI::detail::lexical_cast(text, v) && v >= min) return std::string();
+        return "must be an integer >= " + std::to_string(min) + ", got " + text;
+      },
+      "INT>=" + std::to_string(min));
+}
+
+CLI::Validator non_negative_number() {
+  return CLI::Validator(
+      [](std::string& text) {
+        double v = 0.0;
+        if (CLI::detail::lexical_cast(text, v) && v >= 0.0) return std::string();
+        return "must be a number >= 0, got " + text;
+      },
+      "NUM>=0");
+}
+
 void add_env_options(CLI::App* cmd, lidarad::cosim::EnvOptions* env, std::string* backend) {
   cmd->add_option("--backend", *backend, "SUMO coupling: libsumo (in process) or traci (a sumo server)")
       ->check(CLI::IsMember({"libsumo", "traci"}))
       ->capture_default_str();
   cmd->add_flag("--gui", env->gui, "run sumo-gui (implies --backend traci)");
-  cmd->add_option("--attach", env->attach_port, "attach to a SUMO server already listening on PORT (TraCI)");
+  cmd->add_option("--attach", env->attach_port, "attach to a SUMO server already listening on PORT (TraCI)")
+      ->check(CLI::Range(1, 65535));
   cmd->add_option("--port", env->server_port, "TraCI port for the server lidarad starts (0 = a free port)")
+      ->check(CLI::Range(0, 65535))
       ->capture_default_str();
   cmd->add_option("--sumo-binary", env->sumo_binary, "SUMO server binary for TraCI (default: sumo / sumo-gui on PATH)");
   cmd->add_option("--lidar-noise", env->lidar.gaussian_noise, "std of Gaussian noise on LiDAR readings (normalised)")
+      ->check(non_negative_number())
       ->capture_default_str();
   cmd->add_option("--lidar-dropout", env->lidar.dropout_prob, "probability that a LiDAR reading drops to 0")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
 }
 
@@ -47,8 +76,10 @@ int main(int argc, char** argv) {
   auto* ev = app.add_subcommand("eval", "evaluate a policy (idm-mobil, random, or a --checkpoint) on a scenario");
   ev->add_option("--policy", eval.policy, "idm-mobil | random (with --checkpoint: ignored or the agent name, checked)")->capture_default_str();
   ev->add_option("--scenario", eval.scenario, "scenario YAML file (see docs/scenarios.md)")->required();
-  ev->add_option("--episodes", eval.episodes, "number of episodes (default: one per evaluation seed of the scenario)");
-  auto* seed_opt = ev->add_option("--seed", eval_seed, "first episode seed (then +1); default: the scenario's evaluation seeds");
+  ev->add_option("--episodes", eval.episodes, "number of episodes (default: one per evaluation seed of the scenario)")
+      ->check(integer_at_least(1));
+  auto* seed_opt = ev->add_option("--seed", eval_seed, "first episode seed (then +1); default: the scenario's evaluation seeds")
+      ->check(CLI::Range(0LL, kMaxSeed));
   auto* density_opt = ev->add_option("--density", eval_density, "traffic density in [0, 1] (overrides the scenario)");
   ev->add_option("--out", eval.out, "run directory for config.yaml, episodes.csv, summary.json (e.g. runs/NAME)");
   ev->add_option("--checkpoint", eval.checkpoint, "evaluate a trained agent: a run directory (latest checkpoint) or runs/NAME/checkpoints/step_N");
@@ -64,19 +95,29 @@ int main(int argc, char** argv) {
   auto* tr = app.add_subcommand("train", "train an agent on a scenario (evaluates, logs and checkpoints as it goes)");
   tr->add_option("--agent", train.agent, "agent: sac | ppo | dreamerv3 | r2dreamer | lidar-ad | lidar-ad-no-*");
   tr->add_option("--scenario", train.scenario, "scenario YAML file");
-  auto* tr_steps = tr->add_option("--steps", train.steps, "env steps to train for (with --resume: the new total)")->capture_default_str();
-  tr->add_option("--seed", train.seed, "seed of the agent, the training-seed sampler and torch")->capture_default_str();
+  auto* tr_steps = tr->add_option("--steps", train.steps, "env steps to train for (with --resume: the new total)")
+                       ->check(integer_at_least(1))
+                       ->capture_default_str();
+  tr->add_option("--seed", train.seed, "seed of the agent, the training-seed sampler and torch")
+      ->check(CLI::Range(0LL, kMaxSeed))
+      ->capture_default_str();
   tr->add_option("--out", train.out, "run directory (runs/NAME): config.yaml, metrics.jsonl, episodes.csv, checkpoints/");
   tr->add_option("--resume", train.resume, "continue the run in this directory from its latest checkpoint");
   tr->add_option("--config", train.agent_config, "YAML file with the agent's options (unknown keys are errors)");
   auto* tr_density = tr->add_option("--density", train_density, "traffic density in [0, 1] (overrides the scenario)");
-  tr->add_option("--eval-every", train.eval_every, "env steps between evaluations")->capture_default_str();
+  tr->add_option("--eval-every", train.eval_every, "env steps between evaluations (0 = only at the end)")
+      ->check(integer_at_least(0))
+      ->capture_default_str();
   tr->add_flag("--eval-stochastic", train.eval_stochastic,
                "also evaluate the exploring (stochastic) policy at every evaluation (diagnostic, eval_stochastic/* in metrics.jsonl)");
   tr->add_option("--eval-episodes", train.eval_episodes, "episodes per evaluation (the scenario's first eval seeds)")
+      ->check(integer_at_least(1))
       ->capture_default_str();
-  tr->add_option("--checkpoint-every", train.checkpoint_every, "env steps between checkpoints")->capture_default_str();
+  tr->add_option("--checkpoint-every", train.checkpoint_every, "env steps between checkpoints")
+      ->check(integer_at_least(1))
+      ->capture_default_str();
   tr->add_option("--log-every", train.log_every, "env steps between metrics.jsonl records and progress lines")
+      ->check(integer_at_least(1))
       ->capture_default_str();
   tr->add_option("--device", train.device, "cpu | cuda")->capture_default_str();
   add_env_options(tr, &train.env, &train_backend);
@@ -84,6 +125,7 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads,
                  "LibTorch intra-op threads (default 1: the env is single-threaded and two pools fighting over "
                  "2 cores cost more than they give; see docs/training.md)")
+      ->check(integer_at_least(1))
       ->capture_default_str();
 
   auto* sc = app.add_subcommand("scenarios", "list scenario files, show one, or build (and cache) its nets");
@@ -95,17 +137,16 @@ int main(int argc, char** argv) {
   std::vector<uint64_t> sc_seeds = {0};
   auto* sc_show = sc->add_subcommand("show", "print a scenario and the maps it compiles to for some seeds");
   sc_show->add_option("file", sc_file, "scenario YAML file")->required();
-  sc_show->add_option("--seeds", sc_seeds, "seeds to describe")->capture_default_str();
+  sc_show->add_option("--seeds", sc_seeds, "seeds to describe")->check(CLI::Range(0LL, kMaxSeed))->capture_default_str();
   auto* sc_build = sc->add_subcommand("build", "build (and cache) a scenario's nets for some seeds");
   sc_build->add_option("file", sc_file, "scenario YAML file")->required();
-  sc_build->add_option("--seeds", sc_seeds, "seeds to build")->capture_default_str();
+  sc_build->add_option("--seeds", sc_seeds, "seeds to build")->check(CLI::Range(0LL, kMaxSeed))->capture_default_str();
 
   lidarad::apps::ImportCommand imp;
   auto* im = lidarad::apps::add_import_command(&app, &imp);
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (threads < 1) throw lidarad::InputError("--threads must be >= 1");
     // process-wide settings, once, before any agent or env exists (model/process_settings.h)
 #ifdef LIDARAD_WITH_MODEL
     lidarad::model::ProcessSettings process;

@@ -230,6 +230,9 @@ void check_common_options(const ImportOptions& o) {
   if (!(o.min_end_edge_length_m >= 0.0)) {
     throw InputError("ImportOptions.min_end_edge_length_m: expected >= 0 m");
   }
+  if (!(o.yield_turn_penalty_m >= 0.0) || !std::isfinite(o.yield_turn_penalty_m)) {
+    throw InputError("ImportOptions.yield_turn_penalty_m: expected a finite value >= 0 m");
+  }
   if (!(o.min_turn_radius_m >= 0.0)) {
     throw InputError("ImportOptions.min_turn_radius_m: expected >= 0 m (0: no limit)");
   }
@@ -255,6 +258,29 @@ void make_out_dir(const std::string& dir) {
     throw InputError(at_location(dir, 0, "ImportOptions.out_dir: cannot create the output folder" +
                                              (ec ? " (" + ec.message() + ")" : std::string())));
   }
+}
+
+OutputFolder::OutputFolder(const ImportOptions& options)
+    : dir_(options.out_dir), keep_intermediate_(options.keep_intermediate) {
+  std::error_code ec;
+  created_ = !fs::exists(dir_, ec);
+  make_out_dir(options.out_dir);
+  for (const auto& entry : fs::directory_iterator(dir_, ec)) before_.push_back(entry.path());
+  std::sort(before_.begin(), before_.end());
+}
+
+OutputFolder::~OutputFolder() {
+  if (committed_) return;
+  std::error_code ec;
+  std::vector<fs::path> added;
+  for (const auto& entry : fs::directory_iterator(dir_, ec)) {
+    const fs::path& p = entry.path();
+    if (std::binary_search(before_.begin(), before_.end(), p)) continue;
+    if (keep_intermediate_ && p.extension() == ".import") continue;
+    added.push_back(p);
+  }
+  for (const auto& p : added) fs::remove_all(p, ec);
+  if (created_ && fs::is_empty(dir_, ec)) fs::remove(dir_, ec);
 }
 
 std::string read_text(const fs::path& path) {

@@ -207,7 +207,7 @@ ImportResult import_one_scenario(const std::string& file, const std::string& nam
   const auto t0 = std::chrono::steady_clock::now();
   check_input_file(file, "ScenarioNet scenario");
   check_name(name);
-  make_out_dir(o.out_dir);
+  OutputFolder out(o);
   WorkDir work(o, name);
   const fs::path dump = work.path() / "scenario.json";
   Json d;
@@ -476,6 +476,7 @@ ImportResult import_one_scenario(const std::string& file, const std::string& nam
   write_text(r.scenario_file, y.str());
   r.import_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.commit();
   return r;
 }
 
@@ -487,7 +488,7 @@ std::vector<ImportResult> import_scenarionet(const std::string& dir_or_file,
   std::error_code ec;
   if (fs::is_directory(dir_or_file, ec)) {
     if (!options.name.empty()) check_name(options.name);
-    make_out_dir(options.out_dir);
+    OutputFolder out(options);  // a dataset imports whole or not at all
     std::vector<std::string> files;
     {
       WorkDir work(options, options.name.empty() ? "dataset" : options.name);
@@ -507,6 +508,7 @@ std::vector<ImportResult> import_scenarionet(const std::string& dir_or_file,
       }
       results.push_back(import_one_scenario(f, name, options));
     }
+    out.commit();
     return results;
   }
   check_input_file(dir_or_file, "ScenarioNet scenario");

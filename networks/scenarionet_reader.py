@@ -4,6 +4,10 @@
 Run with Debian's /usr/bin/python3; needs numpy only (a ScenarioNet scenario is a plain dict of
 numpy arrays, so no MetaDrive or ScenarioNet classes are needed to unpickle it).
 
+Scenario files come from other people, and unpickling runs whatever the pickle names: this reader
+therefore loads only plain data (load_pickle: an allow-list of globals and opcodes checked before
+anything is built, limits on size and nesting; see "Safe unpickling" below and docs/importers.md).
+
 Usage:
   scenarionet_reader.py dump SCENARIO.pkl OUT.json [--default-lane-width M]
   scenarionet_reader.py list DIR OUT.json
@@ -17,10 +21,13 @@ dataset_summary.pkl and dataset_mapping.pkl) or, without a summary, every *.pkl 
 Errors: one line "scenarionet_reader: FILE: what" on stderr and exit status 2.
 """
 
+import collections
+import io
 import json
 import math
 import os
 import pickle
+import pickletools
 import sys
 
 import numpy as np
@@ -49,35 +56,346 @@ def fail(path, what):
     sys.exit(2)
 
 
-class PlainUnpickler(pickle.Unpickler):
-    """Unpickles ScenarioNet files without MetaDrive: MetaDrive's ScenarioDescription (a dict
-    subclass some versions pickle) loads as a plain dict, and numpy 2's numpy._core module paths
-    map to numpy 1's numpy.core."""
+# ---------------------------------------------------------------------------------------------
+# Safe unpickling. A pickle is a program: unpickling runs whatever callables it names. A scenario
+# file from someone else must therefore never name anything but what ScenarioNet's own files use.
+# Three checks, each refusing with ReaderError:
+#   1. before anything is built, a scan of the opcode stream (pickletools.genops): only the opcodes
+#      of plain data, every named global on the allow-list below, MARK nesting and file size within
+#      the limits;
+#   2. while loading, find_class hands out only checking stand-ins for those globals (the numpy
+#      reconstructors check their arguments before they allocate anything);
+#   3. after loading, a walk of the result: only builtin containers and scalars and numeric, bool
+#      or string numpy arrays, nested at most MAX_NESTING deep, within MAX_ITEMS and MAX_ARRAY_BYTES
+#      (shared references counted each time they are reached, as the importer would read them).
+
+MAX_PICKLE_BYTES = 512 * 1024 * 1024  # the largest scenario or dataset pickle read
+MAX_MARK_DEPTH = 64                    # nested MARKs (containers being filled) in the stream
+MAX_NESTING = 32                       # nested containers in the result (ScenarioNet: 7)
+MAX_ITEMS = 20 * 1000 * 1000           # container entries and scalars reached in the result
+MAX_ARRAY_BYTES = 2 * 1024 * 1024 * 1024  # numpy array bytes reached in the result
+MAX_ARRAY_DIMS = 4
+ARRAY_KINDS = "biufcUS"                # numpy dtype kinds allowed: bool, ints, floats, complex, str
+
+# Opcodes that load something other than plain data: persistent ids and extension registry
+# (callables chosen by the reader's environment), INST/OBJ/NEWOBJ_EX (call any class with any
+# arguments), out-of-band buffers. NEWOBJ stays: it only reaches the classes find_class returns.
+REFUSED_OPCODES = frozenset(("PERSID", "BINPERSID", "EXT1", "EXT2", "EXT4", "INST", "OBJ",
+                             "NEWOBJ_EX", "NEXT_BUFFER", "READONLY_BUFFER"))
+STRING_OPCODES = frozenset(("SHORT_BINUNICODE", "BINUNICODE", "BINUNICODE8", "UNICODE", "STRING",
+                            "BINSTRING", "SHORT_BINSTRING"))
+NO_STACK_OPCODES = frozenset(("MEMOIZE", "PUT", "BINPUT", "LONG_BINPUT", "FRAME", "PROTO"))
+GET_OPCODES = frozenset(("GET", "BINGET", "LONG_BINGET"))
+PUT_OPCODES = frozenset(("PUT", "BINPUT", "LONG_BINPUT"))
+
+
+def _check_dtype(dt, what):
+    if not isinstance(dt, np.dtype) or dt.kind not in ARRAY_KINDS or dt.hasobject \
+            or dt.fields is not None or dt.subdtype is not None:
+        name = "%s (%s)" % (dt.str, dt.name) if isinstance(dt, np.dtype) else repr(dt)
+        raise ReaderError("refused pickle: numpy dtype %s in %s (only bool, integer, float, "
+                          "complex and string dtypes are read)" % (name, what))
+    return dt
+
+
+def _check_shape(shape, what):
+    if (not isinstance(shape, tuple) or len(shape) > MAX_ARRAY_DIMS
+            or not all(type(n) is int and n >= 0 for n in shape)):
+        raise ReaderError("refused pickle: %s with shape %r (expected a tuple of at most %d sizes)"
+                          % (what, shape, MAX_ARRAY_DIMS))
+    return shape
+
+
+class _NdarrayToken:
+    """What find_class gives for numpy.ndarray: only _reconstruct accepts it; it cannot be called
+    (an ndarray(shape) call would allocate any size) and has no attributes to set."""
+    __slots__ = ()
+
+
+_NDARRAY = _NdarrayToken()
+
+
+class _Checked:
+    """A callable stand-in for one allowed global. A class with __slots__ (not a function) so that
+    the pickle's BUILD cannot set attributes on it."""
+    __slots__ = ()
+    name = ""
+
+    def __call__(self, *args):
+        raise NotImplementedError
+
+
+class _Reconstruct(_Checked):
+    """numpy.core.multiarray._reconstruct(ndarray, (0,), b'b'): an empty array that BUILD then
+    fills from bytes (ndarray.__setstate__ checks that they match shape and dtype)."""
+    __slots__ = ()
+    name = "numpy.core.multiarray._reconstruct"
+
+    def __call__(self, *args):
+        if len(args) != 3 or args[0] is not _NDARRAY or args[1] != (0,) or args[2] not in (b"b", "b"):
+            raise ReaderError("refused pickle: %s called with unexpected arguments" % self.name)
+        return np.core.multiarray._reconstruct(np.ndarray, (0,), b"b")
+
+
+class _Dtype(_Checked):
+    __slots__ = ()
+    name = "numpy.dtype"
+
+    def __call__(self, *args):
+        if not 1 <= len(args) <= 3 or not isinstance(args[0], str) or len(args[0]) > 16 \
+                or not all(isinstance(a, bool) for a in args[1:]):
+            raise ReaderError("refused pickle: numpy.dtype%r (expected a short type code)" % (args,))
+        try:
+            dt = np.dtype(*args)
+        except (TypeError, ValueError) as e:
+            raise ReaderError("refused pickle: numpy.dtype%r: %s" % (args, e))
+        return _check_dtype(dt, "a numpy.dtype call")
+
+
+class _Scalar(_Checked):
+    """numpy.core.multiarray.scalar(dtype, bytes): one numpy scalar from its raw bytes."""
+    __slots__ = ()
+    name = "numpy.core.multiarray.scalar"
+
+    def __call__(self, *args):
+        if len(args) != 2 or not isinstance(args[1], bytes):
+            raise ReaderError("refused pickle: %s called with unexpected arguments" % self.name)
+        dt = _check_dtype(args[0], "a numpy scalar")
+        if len(args[1]) != dt.itemsize:
+            raise ReaderError("refused pickle: a numpy %s scalar of %d bytes" % (dt, len(args[1])))
+        return np.core.multiarray.scalar(dt, args[1])
+
+
+class _FromBuffer(_Checked):
+    """numpy.core.numeric._frombuffer(bytes, dtype, shape, order): an array in pickle protocol 5."""
+    __slots__ = ()
+    name = "numpy.core.numeric._frombuffer"
+
+    def __call__(self, *args):
+        if len(args) != 4 or not isinstance(args[0], (bytes, bytearray)) or args[3] not in ("C", "F"):
+            raise ReaderError("refused pickle: %s called with unexpected arguments" % self.name)
+        dt = _check_dtype(args[1], "an array")
+        shape = _check_shape(args[2], "an array")
+        if math.prod(shape) * dt.itemsize != len(args[0]):
+            raise ReaderError("refused pickle: an array of shape %r and dtype %s from %d bytes"
+                              % (shape, dt, len(args[0])))
+        return np.frombuffer(args[0], dtype=dt).reshape(shape, order=args[3]).copy(order="K")
+
+
+class _Encode(_Checked):
+    """_codecs.encode(str, 'latin1'): how pickle protocols 0-2 write bytes."""
+    __slots__ = ()
+    name = "_codecs.encode"
+
+    def __call__(self, *args):
+        if len(args) != 2 or not isinstance(args[0], str) or args[1] != "latin1":
+            raise ReaderError("refused pickle: %s called with unexpected arguments" % self.name)
+        return args[0].encode("latin1")
+
+
+_SCALAR_TYPES = (type(None), bool, int, float, complex, str, bytes)
+_CONTAINER_TYPES = (list, tuple, set, frozenset, dict, collections.defaultdict)
+
+
+class _Builtin(_Checked):
+    """A builtin type, callable on already loaded data only: scalar types on scalars (str(x) of a
+    container would write its repr, any size), container types on one container. Not a type, so
+    NEWOBJ cannot reach it either."""
+    __slots__ = ()
+    type = None
+
+    def __call__(self, *args):
+        t = type(self).type
+        if t in (list, tuple, set, frozenset, dict):
+            ok = len(args) <= 1 and all(isinstance(a, _CONTAINER_TYPES) for a in args)
+        else:
+            ok = len(args) <= 3 and all(isinstance(a, _SCALAR_TYPES) for a in args)
+        if not ok:
+            raise ReaderError("refused pickle: builtins.%s called on %s"
+                              % (t.__name__, ", ".join(type(a).__name__ for a in args)))
+        return t(*args)
+
+
+def _builtin_standin(t):
+    return type("_Builtin_" + t.__name__, (_Builtin,), {"__slots__": (), "type": t})()
+
+
+# bytes and bytearray are left out: bytes(n) allocates n bytes.
+_BUILTINS = {t.__name__: _builtin_standin(t) for t in (int, float, complex, str, bool, list, dict,
+                                                       tuple, set, frozenset)}
+
+
+class _DefaultDict(_Checked):
+    __slots__ = ()
+    name = "collections.defaultdict"
+
+    def __call__(self, *args):
+        if len(args) > 1 or (args and not isinstance(args[0], _Builtin)):
+            raise ReaderError("refused pickle: collections.defaultdict called with %s (expected a "
+                              "builtin type as its factory)" % ", ".join(type(a).__name__ for a in args))
+        return collections.defaultdict(*args)
+
+
+_NUMPY_GLOBALS = {"_reconstruct": _Reconstruct(), "scalar": _Scalar(), "_frombuffer": _FromBuffer()}
+ALLOWED_GLOBALS = ("builtins.{%s}, numpy.ndarray, numpy.dtype, numpy.core.multiarray._reconstruct, "
+                   "numpy.core.multiarray.scalar, numpy.core.numeric._frombuffer, "
+                   "collections.defaultdict, _codecs.encode (latin1), metadrive/scenarionet ...ScenarioDescription (as a dict)"
+                   % ", ".join(sorted(_BUILTINS)))
+
+
+def allowed_global(module, name):
+    """The stand-in find_class returns for module.name, or None when it is not allowed."""
+    if module.startswith("numpy._core"):  # numpy 2's module paths
+        module = "numpy.core" + module[len("numpy._core"):]
+    if module == "builtins":
+        return _BUILTINS.get(name)
+    if module == "__builtin__":  # protocols 0-2 name Python 2's builtins
+        return _BUILTINS.get({"long": "int", "unicode": "str"}.get(name, name))
+    if module == "numpy":
+        return {"ndarray": _NDARRAY, "dtype": _Dtype()}.get(name)
+    if module == "numpy.core.multiarray" and name in ("_reconstruct", "scalar"):
+        return _NUMPY_GLOBALS[name]
+    if module == "numpy.core.numeric" and name == "_frombuffer":
+        return _NUMPY_GLOBALS[name]
+    if module == "collections" and name == "defaultdict":
+        return _DefaultDict()
+    if module == "_codecs" and name == "encode":
+        return _Encode()
+    if module.split(".")[0] in ("metadrive", "scenarionet") and name == "ScenarioDescription":
+        return dict  # MetaDrive's dict subclass, read as the plain mapping it is
+    return None
+
+
+def refused_global(module, name):
+    return ReaderError(
+        "refused pickle: it asks for the Python callable %s.%s; a ScenarioNet scenario needs only "
+        "dicts, lists, scalars and numpy arrays, so nothing else is loaded (nothing was run; "
+        "allowed: %s)" % (module, name, ALLOWED_GLOBALS))
+
+
+def scan_pickle(data):
+    """Check 1: the opcode stream, before anything is built."""
+    memo = {}      # memo index -> the string stored there (None: something else)
+    pushed = []    # what the last stack-changing opcodes pushed (a string, or None)
+    marks = 0
+    try:
+        for op, arg, pos in pickletools.genops(data):
+            name = op.name
+            if name in REFUSED_OPCODES:
+                raise ReaderError("refused pickle: opcode %s at byte %d (loads something other "
+                                  "than plain data); nothing was loaded or run" % (name, pos))
+            if name == "MARK":
+                marks += 1
+                if marks > MAX_MARK_DEPTH:
+                    raise ReaderError("refused pickle: nested more than %d levels deep"
+                                      % MAX_MARK_DEPTH)
+            elif pickletools.markobject in op.stack_before:
+                marks -= 1
+            if name == "GLOBAL":
+                module, _, attr = arg.partition(" ")
+                if allowed_global(module, attr) is None:
+                    raise refused_global(module, attr)
+                pushed.append(None)
+            elif name == "STACK_GLOBAL":
+                if len(pushed) < 2 or not isinstance(pushed[-2], str) or not isinstance(pushed[-1], str):
+                    raise ReaderError("refused pickle: a global named by computed values; nothing "
+                                      "was loaded or run")
+                if allowed_global(pushed[-2], pushed[-1]) is None:
+                    raise refused_global(pushed[-2], pushed[-1])
+                pushed.append(None)
+            elif name in STRING_OPCODES:
+                pushed.append(arg if isinstance(arg, str) else None)
+            elif name in GET_OPCODES:
+                pushed.append(memo.get(arg))
+            elif name == "MEMOIZE":
+                memo[len(memo)] = pushed[-1] if pushed else None
+            elif name in PUT_OPCODES:
+                memo[arg] = pushed[-1] if pushed else None
+            elif name not in NO_STACK_OPCODES:
+                pushed.append(None)
+            if len(pushed) > 2:
+                del pushed[:-2]
+    except ValueError as e:  # genops: unknown opcode, truncated argument, missing STOP
+        raise ReaderError("corrupt or truncated pickle (%s)" % e)
+
+
+class SafeUnpickler(pickle.Unpickler):
+    """Check 2: globals resolve only to the stand-ins of allowed_global."""
 
     def find_class(self, module, name):
-        if module.startswith("numpy._core"):
-            module = "numpy.core" + module[len("numpy._core"):]
-        try:
-            return super().find_class(module, name)
-        except (ImportError, AttributeError):
-            if module.split(".")[0] in ("metadrive", "scenarionet") and name == "ScenarioDescription":
-                return dict
-            raise ReaderError("the pickle needs the Python class %s.%s, which is not available "
-                              "(expected a ScenarioNet scenario of dicts and numpy arrays)"
-                              % (module, name))
+        found = allowed_global(module, name)
+        if found is None:
+            raise refused_global(module, name)
+        return found
+
+    def persistent_load(self, pid):
+        raise ReaderError("refused pickle: persistent id %r" % (pid,))
+
+
+def check_loaded(obj):
+    """Check 3: the loaded result is plain data within the limits."""
+    budget = {"items": 0, "bytes": 0}
+
+    def walk(o, depth):
+        if depth > MAX_NESTING:
+            raise ReaderError("refused pickle: containers nested more than %d deep (or a "
+                              "container holding itself)" % MAX_NESTING)
+        budget["items"] += 1
+        if budget["items"] > MAX_ITEMS:
+            raise ReaderError("refused pickle: more than %d values" % MAX_ITEMS)
+        t = type(o)
+        if o is None or t in (bool, int, float, complex, str, bytes):
+            return
+        if t is np.ndarray:
+            _check_dtype(o.dtype, "an array")
+            if o.ndim > MAX_ARRAY_DIMS:
+                raise ReaderError("refused pickle: an array of %d dimensions" % o.ndim)
+            budget["bytes"] += o.nbytes
+            if budget["bytes"] > MAX_ARRAY_BYTES:
+                raise ReaderError("refused pickle: more than %d bytes of arrays" % MAX_ARRAY_BYTES)
+            return
+        if isinstance(o, np.generic):
+            _check_dtype(o.dtype, "a numpy scalar")
+            return
+        if t in (dict, collections.defaultdict):
+            if t is collections.defaultdict and not isinstance(o.default_factory, (_Builtin, type(None))):
+                raise ReaderError("refused pickle: a defaultdict with factory %r" % (o.default_factory,))
+            for k, v in o.items():
+                walk(k, depth + 1)
+                walk(v, depth + 1)
+            return
+        if t in (list, tuple, set, frozenset):
+            for v in o:
+                walk(v, depth + 1)
+            return
+        raise ReaderError("refused pickle: it holds a %s.%s (expected dicts, lists, scalars and "
+                          "numpy arrays)" % (t.__module__, t.__qualname__))
+
+    walk(obj, 0)
+    return obj
 
 
 def load_pickle(path):
     if not os.path.isfile(path):
         raise ReaderError("no such file")
+    size = os.path.getsize(path)
+    if size > MAX_PICKLE_BYTES:
+        raise ReaderError("refused pickle: %d bytes, more than the %d bytes a scenario may have"
+                          % (size, MAX_PICKLE_BYTES))
+    with open(path, "rb") as f:
+        data = f.read()
+    if len(data) < 2 or data[0] != 0x80 or not 2 <= data[1] <= 5:
+        raise ReaderError("not a pickle of protocol 2 to 5 (ScenarioNet writes protocol 4): the "
+                          "file starts with %r" % data[:8])
+    scan_pickle(data)
     try:
-        with open(path, "rb") as f:
-            return PlainUnpickler(f).load()
+        obj = SafeUnpickler(io.BytesIO(data)).load()
     except ReaderError:
         raise
     except (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError,
-            IndexError, KeyError, ImportError, MemoryError, OverflowError) as e:
+            IndexError, KeyError, ImportError, MemoryError, OverflowError, RecursionError) as e:
         raise ReaderError("corrupt or truncated pickle (%s: %s)" % (type(e).__name__, e))
+    return check_loaded(obj)
 
 
 def as_id(x):
@@ -259,6 +577,8 @@ def dump(path, out_path, default_width):
     dt = 0.1
     if ts is not None and len(ts) >= 2:
         dt = round(float(np.median(np.diff(np.asarray(ts, dtype=np.float64)))), 4)
+    if not (math.isfinite(dt) and dt > 0):
+        raise ReaderError("metadata.ts gives a time step of %r s (expected increasing times)" % dt)
     tracks_in = data["tracks"]
     if not isinstance(tracks_in, dict):
         raise ReaderError("not a ScenarioNet scenario: 'tracks' is not a dict")
@@ -401,6 +721,10 @@ def main(argv):
             dump(argv[2], argv[3], width)
         except ReaderError as e:
             fail(argv[2], str(e))
+        except (TypeError, ValueError, KeyError, AttributeError, IndexError, OverflowError) as e:
+            # plain data (load_pickle checked that) of the wrong shape somewhere
+            fail(argv[2], "not a ScenarioNet scenario (%s: %s; expected keys %s with ScenarioNet's "
+                 "value types)" % (type(e).__name__, e, ALL_KEYS))
     elif len(argv) == 4 and argv[1] == "list":
         try:
             list_dataset(argv[2], argv[3])
