@@ -9,6 +9,12 @@
 //
 //   bench_model_wm_probe --checkpoint runs/NAME [--scenario FILE] [--seed 10000] [--warmup 0]
 //       [--steps 30] [--probe ACC,STEER ...]
+//
+// With --along H it instead drives one episode with the agent's deterministic policy and prints,
+// for every step t, the real reward r_t and termination beside what the model predicts from its
+// posterior of o_t (reward, P(continue)), and the imagined return and P(alive) over the next H
+// steps when the model is given the actions the policy really took (open loop from o_t) beside
+// the real return of those steps. It shows whether the model sees a crash coming.
 #include <cstdio>
 #include <algorithm>
 #include <filesystem>
@@ -58,7 +64,7 @@ int main(int argc, char** argv) {
   CLI::App app{"compare a world model's imagined returns with the env's for fixed action sequences"};
   std::string run_dir, scenario;
   uint64_t seed = 10000;
-  int warmup = 0, steps = 30;
+  int warmup = 0, steps = 30, along = 0;
   std::vector<std::string> probes = {"1,0", "0.5,0", "0,0", "-1,0", "0.5,0.5", "0.5,-0.5"};
   app.add_option("--checkpoint", run_dir, "run directory written by `lidarad train` (its latest checkpoint)")->required();
   app.add_option("--scenario", scenario, "scenario YAML (default: the run's own)");
@@ -66,6 +72,7 @@ int main(int argc, char** argv) {
   app.add_option("--warmup", warmup, "steps the agent's deterministic policy drives first")->capture_default_str();
   app.add_option("--steps", steps, "steps each probe action is held")->capture_default_str();
   app.add_option("--probe", probes, "held actions ACC,STEER (normalised, [-1, 1])")->capture_default_str();
+  app.add_option("--along", along, "instead of probes: follow the policy's own episode, imagining H steps ahead of each step");
   CLI11_PARSE(app, argc, argv);
   lidarad::model::apply_process_settings(lidarad::model::ProcessSettings{});
 
@@ -100,6 +107,66 @@ int main(int argc, char** argv) {
   std::printf("%-12s %12s %10s %-12s %14s %14s\n", "probe", "real return", "real steps", "real end", "imagined ret",
               "imagined alive");
   torch::NoGradGuard no_grad;
+  const double gamma = agent->options().gamma;
+  // predicted reward and P(continue) (the continue head predicts gamma * P(continue)) of a state
+  const auto heads = [&](const lidarad::model::wm::RssmState& state) {
+    const auto feat = nets->rssm->feat(state);
+    const double reward = twohot.mean(nets->reward(feat)).item<double>();
+    const double alive = std::min(1.0, torch::sigmoid(nets->cont(feat)).item<double>() / gamma);
+    return std::pair<double, double>{reward, alive};
+  };
+  const auto action_tensor = [](const Action& a) {
+    return torch::tensor({static_cast<float>(a.acc), static_cast<float>(a.steer)}).reshape({1, 2});
+  };
+  if (along > 0) {
+    struct Step {
+      lidarad::model::wm::RssmState state;  // posterior of o_t
+      Action action;                         // a_t, chosen at o_t
+      double reward = 0.0;                   // r_t, received on arriving at o_t
+      std::string end = "none";              // termination at o_t
+      std::vector<float> obs;                // o_t
+    };
+    std::vector<Step> ep;
+    auto obs = env.reset(seed);
+    agent->begin_episode();
+    double reward = 0.0;
+    std::string end = "none";
+    for (;;) {
+      Step s;
+      s.action = agent->act(obs, false).action;
+      s.state = agent->policy_state();
+      s.reward = reward;
+      s.end = end;
+      s.obs = obs;
+      ep.push_back(s);
+      if (end != "none") break;
+      const auto r = env.step(s.action);
+      obs = r.obs;
+      reward = r.reward;
+      if (r.terminated || r.truncated) end = r.terminated ? lidarad::cosim::to_string(r.info.reason) : "horizon";
+    }
+    std::printf("%4s %7s %7s %7s %6s %6s | %8s %8s %-12s | %8s %8s | %9s %9s %9s\n", "t", "obs0", "obs1", "obs2", "acc",
+                "steer", "r_t", "r_pred", "end_t", "P(cont)", "", "real_H", "imag_H", "P(alive)");
+    for (size_t t = 0; t < ep.size(); ++t) {
+      const auto [r_pred, cont] = heads(ep[t].state);
+      double real_h = 0.0, imag_h = 0.0, alive_h = 1.0;
+      auto state = ep[t].state;
+      auto prev = action_tensor(t > 0 ? ep[t - 1].action : Action{});
+      for (size_t k = t; k < std::min(ep.size() - 1, t + static_cast<size_t>(along)); ++k) {
+        real_h += ep[k + 1].reward;
+        const auto a = action_tensor(ep[k].action);
+        state = nets->rssm->imagine_step(state, nets->transition->embed(a, lidarad::model::rawm_derived_residual(a, prev, eps)), false);
+        const auto [r_k, alive_k] = heads(state);
+        imag_h += alive_h * r_k;
+        alive_h *= alive_k;
+        prev = a;
+      }
+      std::printf("%4zu %7.4f %7.4f %7.4f %6.3f %6.3f | %8.4f %8.4f %-12s | %8.3f %8s | %9.3f %9.3f %9.3f\n", t,
+                  ep[t].obs[0], ep[t].obs[1], ep[t].obs[2], ep[t].action.acc, ep[t].action.steer, ep[t].reward, r_pred,
+                  ep[t].end.c_str(), cont, "", real_h, imag_h, alive_h);
+    }
+    return 0;
+  }
   for (const auto& text : probes) {
     const Action probe = parse_probe(text);
     ProbeResult r;
@@ -132,16 +199,12 @@ int main(int argc, char** argv) {
       }
     }
     // (b) imagination with the same held action
-    const auto a = torch::tensor({static_cast<float>(probe.acc), static_cast<float>(probe.steer)}).reshape({1, 2});
-    auto prev = torch::tensor({static_cast<float>(last.acc), static_cast<float>(last.steer)}).reshape({1, 2});
-    const double gamma = agent->options().gamma;
+    const auto a = action_tensor(probe);
+    auto prev = action_tensor(last);
     for (int k = 0; k < steps; ++k) {
       const auto du = lidarad::model::rawm_derived_residual(a, prev, eps);
       state = nets->rssm->imagine_step(state, nets->transition->embed(a, du), false);
-      const auto feat = nets->rssm->feat(state);
-      const double reward = twohot.mean(nets->reward(feat)).item<double>();
-      // the continue head predicts gamma * P(continue) (DreamerV3's discounted continue target)
-      const double alive = std::min(1.0, torch::sigmoid(nets->cont(feat)).item<double>() / gamma);
+      const auto [reward, alive] = heads(state);
       r.imagined_return += r.imagined_alive * reward;
       r.imagined_alive *= alive;
       prev = a;

@@ -53,8 +53,10 @@ DlirWmEncoder::DlirWmEncoder(const ObservationSpec& spec, const DlirOptions& opt
   encoder_ = register_module("dlir", DlirEncoder(spec, options, risk));
 }
 
-wm::EncoderOutput DlirWmEncoder::encode(const torch::Tensor& obs) {
-  const auto out = encoder_->forward(obs);
+wm::EncoderOutput DlirWmEncoder::encode(const torch::Tensor& obs) { return encode_standardised(obs, {}); }
+
+wm::EncoderOutput DlirWmEncoder::encode_standardised(const torch::Tensor& obs, const torch::Tensor& raw) {
+  const auto out = encoder_->forward(obs, raw);
   wm::EncoderOutput result;
   result.embed = out.e_dlir;
   result.extras["e_risk"] = out.e_risk;

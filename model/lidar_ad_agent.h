@@ -69,6 +69,8 @@ class DlirWmEncoder : public wm::EncoderModule {
   int64_t embed_dim() const override { return encoder_->out_dim(); }
   int64_t risk_embed_dim() const { return encoder_->risk_embed_dim(); }
   wm::EncoderOutput encode(const torch::Tensor& obs) override;
+  /// The group encoders read `obs`, the risk descriptor the env's values `raw`.
+  wm::EncoderOutput encode_standardised(const torch::Tensor& obs, const torch::Tensor& raw) override;
 
  private:
   DlirEncoder encoder_{nullptr};

@@ -66,13 +66,13 @@ DlirEncoderImpl::DlirEncoderImpl(const ObservationSpec& spec, const DlirOptions&
   out_dim_ = fuse_->out_dim();
 }
 
-DlirOutput DlirEncoderImpl::forward(const torch::Tensor& obs_in) {
+DlirOutput DlirEncoderImpl::forward(const torch::Tensor& obs_in, const torch::Tensor& raw) {
   if (!obs_in.defined() || obs_in.dim() < 1 || obs_in.size(-1) != obs_dim_) {
     throw std::invalid_argument("DlirEncoder: expected an observation tensor [..., " + std::to_string(obs_dim_) + "]");
   }
   const auto obs = obs_in.to(torch::kFloat);
   DlirOutput out;
-  out.risk = risk_.compute(obs).g;
+  out.risk = risk_.compute(raw.defined() ? raw.to(torch::kFloat) : obs).g;
   out.e_ego = enc_ego_->forward(wm::symlog(obs.narrow(-1, ego_.offset, ego_.size)));
   out.e_nav = enc_nav_->forward(wm::symlog(obs.narrow(-1, nav_.offset, nav_.size)));
   out.e_lidar = enc_lidar_->forward(wm::symlog(obs.narrow(-1, lidar_.offset, lidar_.size)));

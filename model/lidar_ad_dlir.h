@@ -89,7 +89,9 @@ class DlirEncoderImpl : public torch::nn::Module {
   DlirEncoderImpl(const ObservationSpec& spec, const DlirOptions& options, const RiskOptions& risk_options);
 
   /// obs [..., spec.dim()] -> DlirOutput; throws std::invalid_argument on a wrong last dim.
-  DlirOutput forward(const torch::Tensor& obs);
+  /// `raw`, when given, is the same observation as the env returned it (obs standardised by the
+  /// agent): the risk descriptor is computed from it, the group encoders read obs.
+  DlirOutput forward(const torch::Tensor& obs, const torch::Tensor& raw = {});
 
   /// Size of e_DLIR (units, or the concatenation size when fuse_layers = 0).
   int64_t out_dim() const { return out_dim_; }

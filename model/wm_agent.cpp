@@ -89,6 +89,9 @@ WorldModelAgent::WorldModelAgent(const ObservationSpec& spec, const WorldModelOp
   if (spec.dim() <= 0 || spec.action_dim <= 0) {
     throw std::invalid_argument("WorldModelAgent: the observation spec needs groups and action_dim > 0");
   }
+  if (options_.obs_norm) {
+    obs_norm_ = std::make_unique<ObservationNormaliser>(spec.dim(), options_.obs_norm_steps, options_.obs_norm_min_std);
+  }
   GeneratorScope own_stream(gen_);
   // CUDA draws use the device's generators, which have no such scope: seeded here (process-wide)
   if (device_.is_cuda()) torch::cuda::manual_seed_all(options_.seed);
@@ -221,7 +224,7 @@ ActOutput WorldModelAgent::act(const std::vector<float>& obs, bool explore) {
   const auto x = torch::from_blob(const_cast<float*>(obs.data()), {1, spec_.dim()}, torch::kFloat32).clone().to(device_);
   const auto first = torch::full({1}, policy_first_ ? 1.0f : 0.0f, x.options());
   if (policy_first_) prev_action_.zero_();
-  const auto enc = nets_->encoder->encode(x);
+  const auto enc = obs_norm_ ? nets_->encoder->encode_standardised(obs_norm_->apply(x), x) : nets_->encoder->encode(x);
   auto post = nets_->rssm->post_step(policy_state_, prev_input_, enc.embed, first, explore);
   const auto feat = nets_->rssm->feat(post);
   const auto dist = policy(policy_input(feat, prev_action_));
@@ -292,6 +295,7 @@ void WorldModelAgent::add_replay_step(const std::vector<float>& obs, const ActOu
 
 void WorldModelAgent::observe(const Transition& tr) {
   const bool first = !replay_in_episode_;
+  if (obs_norm_) obs_norm_->observe(tr.obs);
   add_replay_step(tr.obs, &tr.act, first ? 0.0f : replay_pending_reward_, first, false, false);
   replay_in_episode_ = true;
   replay_pending_reward_ = static_cast<float>(tr.reward);
@@ -319,8 +323,10 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
 
   // world model: encoder, posterior pass, KL, reward, continue, representation, extras
   auto t0 = Clock::now();
-  const auto obs_flat = batch.obs.reshape({num, -1});
-  const auto enc = n.encoder->encode(obs_flat);
+  // the networks' view of the observations (standardised with obs_norm) and the env's values
+  const auto obs_raw = batch.obs.reshape({num, -1});
+  const auto obs_flat = obs_norm_ ? obs_norm_->apply(obs_raw) : obs_raw;
+  const auto enc = obs_norm_ ? n.encoder->encode_standardised(obs_flat, obs_raw) : n.encoder->encode(obs_flat);
   const auto embed = enc.embed.reshape({b, t_len, -1});
   const auto trans = n.transition->embed(batch.action.reshape({num, a_dim}), batch.residual.reshape({num, a_dim}))
                          .reshape({b, t_len, -1});
@@ -638,6 +644,7 @@ void WorldModelAgent::save(const std::string& dir) const {
   a.write("slow_critic", slow_a);
   optimizer_->save(a, "opt/");
   retnorm_.save(a, "retnorm/");
+  if (obs_norm_) obs_norm_->save(a, "obs_norm/");
   write_generator(a, "torch_rng", gen_);
   write_counter(a, "num_updates", num_updates_);
   write_counter(a, "num_skipped", num_skipped_);
@@ -685,6 +692,7 @@ void WorldModelAgent::load(const std::string& dir) {
     slow_critic_->to(device_);
     optimizer_->load(a, "opt/");
     retnorm_.load(a, "retnorm/");
+    if (obs_norm_) obs_norm_->load(a, "obs_norm/");
     read_generator(a, "torch_rng", gen_);
     num_updates_ = read_counter(a, "num_updates");
     num_skipped_ = read_counter(a, "num_skipped");

@@ -12,6 +12,7 @@
 
 #include "core/observation_spec.h"
 #include "model/agent.h"
+#include "model/obs_norm.h"
 #include "model/wm_heads.h"
 #include "model/wm_hooks.h"
 #include "model/wm_nn.h"
@@ -68,6 +69,13 @@ struct WorldModelOptions {
   /// residual du = delta * x, so u ramps). 0 = off. docs/learning-runs.md has why.
   int64_t explore_hold_steps = 0;
   int64_t explore_hold_length = 20;  ///< env steps one random sample is held
+  /// Not DreamerV3's (which feeds the symlog of the raw observation): standardise every
+  /// observation entry before the encoder and as the decoder's target (model/obs_norm.h has why),
+  /// with statistics from the first `obs_norm_steps` training steps, fixed from then on; encoders
+  /// that compute physical quantities (DLIR's risk) still get the raw values. false = DreamerV3.
+  bool obs_norm = false;
+  int64_t obs_norm_steps = 5000;   ///< training steps that set the statistics (0 = never fixed)
+  double obs_norm_min_std = 0.01;  ///< floor of the divisor, observation units (amplifies at most 100x)
   /// Actor gradient: "reinforce" (current DreamerV3: log-prob times the normalised advantage) or
   /// "dynamics" (pathwise: the normalised lambda-return is differentiated through the imagined
   /// rewards, values and RSSM steps into the reparameterised action samples; Dreamer v1/v2,
@@ -126,6 +134,9 @@ struct WorldModelOptions {
     v("actor_max_std", o.actor_max_std);
     v("explore_hold_steps", o.explore_hold_steps);
     v("explore_hold_length", o.explore_hold_length);
+    v("obs_norm", o.obs_norm);
+    v("obs_norm_steps", o.obs_norm_steps);
+    v("obs_norm_min_std", o.obs_norm_min_std);
     v("actor_grad", o.actor_grad);
     v("critic_context", o.critic_context);
     v("retnorm_rate", o.retnorm_rate);
@@ -230,6 +241,8 @@ class WorldModelAgent : public Agent {
   torch::Device device() const { return device_; }
   /// The posterior state act() carries between calls, [1, ...].
   const RssmState& policy_state() const { return policy_state_; }
+  /// The observation standardisation (options.obs_norm), or null when it is off.
+  const ObservationNormaliser* obs_normaliser() const { return obs_norm_.get(); }
   /// The agent's own CPU random stream (act() and train_step() draw from it through a
   /// GeneratorScope; model_free_util.h). Tests replay a draw by saving and restoring its state.
   at::Generator& generator() const { return gen_; }
@@ -271,6 +284,7 @@ class WorldModelAgent : public Agent {
   /// The agent's own CPU random stream (init, latent and action sampling), drawn through a
   /// GeneratorScope (model_free_util.h) so the process's default generator is left alone.
   mutable at::Generator gen_;
+  std::unique_ptr<ObservationNormaliser> obs_norm_;  ///< null unless options.obs_norm
   torch::Tensor hold_sample_;  ///< [1, A] the held random sample (explore_hold_steps)
   int64_t hold_left_ = 0;      ///< steps the held sample still lasts
   bool policy_first_ = true;

@@ -41,6 +41,13 @@ class EncoderModule : public torch::nn::Module {
   /// The size E of EncoderOutput::embed.
   virtual int64_t embed_dim() const = 0;
   virtual EncoderOutput encode(const torch::Tensor& obs) = 0;
+  /// As encode(), for an observation the agent has standardised (`obs`, WorldModelOptions::obs_norm),
+  /// with the values as the env returned them (`raw`, same shape) for encoders that compute
+  /// quantities with a physical meaning (DLIR's risk descriptor). Default: encode(obs).
+  virtual EncoderOutput encode_standardised(const torch::Tensor& obs, const torch::Tensor& raw) {
+    (void)raw;
+    return encode(obs);
+  }
 };
 
 /// One named loss term: the total adds scale * value.

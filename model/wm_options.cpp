@@ -56,6 +56,7 @@ void WorldModelOptions::validate() const {
        "actor_grad must be 'reinforce' or 'dynamics', got '" + actor_grad + "'");
   need(actor_min_std > 0 && actor_max_std > actor_min_std, "need 0 < actor_min_std < actor_max_std");
   need(explore_hold_steps >= 0 && explore_hold_length >= 1, "explore_hold_steps must be >= 0 and explore_hold_length >= 1");
+  need(obs_norm_steps >= 0 && obs_norm_min_std > 0, "obs_norm_steps must be >= 0 and obs_norm_min_std > 0");
   need(retnorm_rate > 0 && retnorm_rate <= 1 && slow_rate > 0 && slow_rate <= 1 && slow_every >= 1,
        "retnorm_rate and slow_rate must be in (0, 1], slow_every >= 1");
   need(free_nats >= 0 && barlow_lambda >= 0, "free_nats and barlow_lambda must be >= 0");

@@ -58,6 +58,17 @@ TEST(LidarAdDlir, GatesDependOnTheObservation) {
   EXPECT_GT(out.gates.std(0).min().item<float>(), 0.0f);
 }
 
+TEST(LidarAdDlir, RiskComesFromTheRawObservationWhenTheGroupsReadAStandardisedOne) {
+  torch::manual_seed(2);
+  DlirEncoder enc(ObservationSpec::metadrive(), tiny_options(), RiskOptions{});
+  const auto raw = torch::rand({4, 259});
+  const auto standardised = (raw - 0.5) * 7.0;
+  const auto both = enc->forward(standardised, raw);
+  EXPECT_TRUE(torch::equal(both.risk, enc->forward(raw).risk));            // risk: the env's values
+  EXPECT_TRUE(torch::equal(both.e_ego, enc->forward(standardised).e_ego));  // groups: what they were given
+  EXPECT_FALSE(torch::equal(both.risk, enc->forward(standardised).risk));
+}
+
 TEST(LidarAdDlir, NoFusionLayerConcatenatesEverything) {
   auto o = tiny_options();
   o.fuse_layers = 0;

@@ -545,6 +545,77 @@ TEST(WmAgent, HooksReplaceComponents) {
   EXPECT_TRUE(agent.train_step(batch));
 }
 
+// an encoder that keeps what it was given (obs_norm: the standardised and the raw observation)
+class RecordingEncoder : public EncoderModule {
+ public:
+  explicit RecordingEncoder(int64_t dim) { lin = register_module("lin", torch::nn::Linear(dim, 6)); }
+  int64_t embed_dim() const override { return 6; }
+  EncoderOutput encode(const torch::Tensor& obs) override {
+    seen = obs.detach().clone();
+    raw = torch::Tensor();
+    return {torch::tanh(lin(obs)), {}};
+  }
+  EncoderOutput encode_standardised(const torch::Tensor& obs, const torch::Tensor& raw_obs) override {
+    auto out = encode(obs);
+    raw = raw_obs.detach().clone();
+    return out;
+  }
+  torch::nn::Linear lin{nullptr};
+  torch::Tensor seen, raw;
+};
+
+TEST(WmAgent, ObsNormStandardisesWhatTheEncoderAndDecoderSeeAndIsCheckpointed) {
+  auto o = tiny_options("dreamerv3");
+  o.obs_norm = true;
+  o.obs_norm_steps = 25;
+  WorldModelHooks h;
+  h.name = "dreamerv3";
+  std::shared_ptr<RecordingEncoder> enc;
+  h.make_encoder = [&enc](const HookContext& c) { return enc = std::make_shared<RecordingEncoder>(c.spec->dim()); };
+  WorldModelAgent agent(tiny_spec(), o, h);
+  ASSERT_NE(agent.obs_normaliser(), nullptr);
+  drive(&agent, 40, 13, 21);
+  // statistics from the first 25 training steps only, then fixed
+  EXPECT_EQ(agent.obs_normaliser()->count(), 25);
+  EXPECT_TRUE(agent.obs_normaliser()->frozen());
+  const auto mean = agent.obs_normaliser()->mean();
+  const auto div = agent.obs_normaliser()->divisor();
+  std::mt19937 rng(3);
+  const auto obs = random_obs(rng, 24);
+  agent.act(obs, false);
+  ASSERT_TRUE(enc->raw.defined());
+  for (int i = 0; i < 24; ++i) {
+    EXPECT_FLOAT_EQ(enc->raw[0][i].item<float>(), obs[i]);
+    EXPECT_NEAR(enc->seen[0][i].item<float>(), (obs[i] - mean[i]) / div[i], 1e-4) << "entry " << i;
+  }
+  // training: the encoder and the decoder's target get the standardised batch
+  const auto batch = agent.replay().sample(2, 8, torch::kCPU);
+  agent.compute_losses(batch);
+  const auto flat = batch.obs.reshape({16, 24});
+  EXPECT_TRUE(torch::equal(enc->raw, flat));
+  EXPECT_TRUE(torch::allclose(enc->seen, (flat - torch::tensor(std::vector<float>(mean.begin(), mean.end()))) /
+                                             torch::tensor(std::vector<float>(div.begin(), div.end())),
+                              1e-4, 1e-4));
+  // the statistics are part of the checkpoint
+  const auto dir = (std::filesystem::temp_directory_path() / "lidarad_wm_agent_obsnorm").string();
+  std::filesystem::remove_all(dir);
+  agent.save(dir);
+  WorldModelAgent restored(tiny_spec(), o, h);
+  EXPECT_EQ(restored.obs_normaliser()->count(), 0);
+  restored.load(dir);
+  EXPECT_EQ(restored.obs_normaliser()->count(), 25);
+  EXPECT_EQ(restored.obs_normaliser()->mean(), mean);
+  EXPECT_EQ(restored.obs_normaliser()->divisor(), div);
+  std::filesystem::remove_all(dir);
+  // off by default (DreamerV3's raw input): the plain encode() path
+  WorldModelAgent plain(tiny_spec(), tiny_options("dreamerv3"), h);
+  EXPECT_EQ(plain.obs_normaliser(), nullptr);
+  plain.begin_episode();
+  plain.act(obs, false);
+  EXPECT_FALSE(enc->raw.defined());
+  EXPECT_FLOAT_EQ(enc->seen[0][3].item<float>(), obs[3]);
+}
+
 TEST(WmAgent, NonFiniteLossSkipsUpdate) {
   WorldModelAgent agent(tiny_spec(), tiny_options(), test_hooks(true));
   drive(&agent, 20, 13, 11);
