@@ -100,6 +100,7 @@ class DrivingEnv {
   const EnvState& state() const { return state_; }
   const EgoVehicle& ego() const { return *ego_; }
   TrafficBackend& traffic() { return *backend_; }
+  const TrafficBackend& traffic() const { return *backend_; }
   /// The background traffic's placement and trigger state of the current episode.
   const TrafficSpawner& spawner() const { return spawner_; }
   const EnvOptions& options() const { return options_; }

@@ -16,6 +16,17 @@ bool in_segment(const RouteSegment& seg, int lane) {
 
 constexpr double kBendLookahead = 100.0;  // m of path checked for bends
 constexpr double kBendStep = 1.0;         // m between curvature samples
+constexpr double kLinkLookahead = 60.0;   // m to the next junction link whose right of way is read
+constexpr double kMaxStopDecel = 6.0;     // m/s^2: a closed link nearer than this stops is driven through
+constexpr double kFoeWaitZone = 12.0;     // m before its stop line where a foe that goes first waits
+constexpr double kFoeWaitSpeed = 3.0;     // m/s: slower foes there are waiting or starting
+
+// true when the vehicle's centre stands on lane `l`'s surface within `zone` m of its end
+bool near_lane_end(const RoadMap& map, int l, const Eigen::Vector2d& p, double zone) {
+  const Lane& lane = map.lane(l);
+  const LaneCoord c = map.project(l, p);
+  return std::abs(c.lateral) <= 0.5 * lane.width && c.s > lane.length - zone && c.s <= lane.length + 1.0;
+}
 
 }  // namespace
 
@@ -39,6 +50,8 @@ void IdmMobilOptions::validate() const {
   if (lane_change_threshold < 0.0) throw std::invalid_argument("IdmMobilOptions.lane_change_threshold must be >= 0");
   if (lane_change_cooldown < 0.0) throw std::invalid_argument("IdmMobilOptions.lane_change_cooldown must be >= 0");
   if (conflict_horizon < 0.0) throw std::invalid_argument("IdmMobilOptions.conflict_horizon must be >= 0");
+  if (!(junction_patience >= 0.0)) throw std::invalid_argument("IdmMobilOptions.junction_patience must be >= 0");
+  if (!(stop_line_gap >= 0.0)) throw std::invalid_argument("IdmMobilOptions.stop_line_gap must be >= 0");
   if (speed_gain < 0.0) throw std::invalid_argument("IdmMobilOptions.speed_gain must be >= 0");
 }
 
@@ -47,6 +60,7 @@ IdmMobilDriver::IdmMobilDriver(const IdmMobilOptions& options) : options_(option
 void IdmMobilDriver::begin_episode(const DrivingEnv& env) {
   target_lane_ = env.route().current_lane() >= 0 ? env.route().current_lane() : env.route().reference_lane();
   since_change_ = 1e9;
+  waited_ = 0.0;
 }
 
 IdmMobilDriver::Path IdmMobilDriver::path_from(const DrivingEnv& env, int lane, int segment) const {
@@ -242,17 +256,50 @@ Action IdmMobilDriver::act(const DrivingEnv& env) {
     }
   }
 
-  // crossing traffic: straight-line predictions that meet our path ahead make us yield
+  // SUMO's right of way at the next junction link of the path: while SUMO holds it closed, or a
+  // foe that goes first waits at its stop line, the stop line is a stopped obstacle (unless the
+  // ego can no longer stop there, or has waited junction_patience at a standstill)
+  const double half_length = 0.5 * env.ego().params().chassis_length;
+  for (size_t k = 1; k < cur.lanes.size(); ++k) {
+    const Lane& before = map.lane(cur.lanes[k - 1]);
+    const Lane& via = map.lane(cur.lanes[k]);
+    if (before.internal || !via.internal) continue;
+    const double gap = cur.offsets[k] - s_cur - half_length;  // front bumper to the stop line
+    if (gap > kLinkLookahead || gap < -0.5) break;
+    const auto right = env.traffic().link_right(before.id, via.id);
+    if (!right) break;
+    bool foe_waiting = false;
+    for (const auto& foe_id : right->priority_foe_lanes) {
+      const int foe = map.find_lane(foe_id);
+      if (foe < 0) continue;
+      for (const auto& o : env.state().vehicles)
+        foe_waiting = foe_waiting || (o.speed < kFoeWaitSpeed && near_lane_end(map, foe, o.box.center, kFoeWaitZone));
+    }
+    const bool closed = !right->open || foe_waiting;
+    if (!closed) waited_ = 0.0;
+    else if (v < 0.5 && gap < options_.stop_line_gap + 3.0) waited_ += dt;
+    if (closed && waited_ < options_.junction_patience && gap >= v * v / (2.0 * kMaxStopDecel) - 0.5)
+      a_cur = std::min(a_cur, idm(v, v0, std::max(0.1, gap - options_.stop_line_gap + options_.min_gap), v));
+    break;
+  }
+
+  // crossing traffic: straight-line predictions that meet our path ahead make us yield; a
+  // vehicle moving along our heading now, or along our path where it would meet us, is traffic
+  // in a neighbouring lane, not a crossing
+  auto crossing = [](double a, double b) {
+    const double rel = std::abs(wrap_angle(a - b));
+    return rel >= 20.0 * M_PI / 180.0 && rel <= 160.0 * M_PI / 180.0;
+  };
   double a = a_cur;
   for (const auto& other : env.state().vehicles) {
-    const double rel = std::abs(wrap_angle(other.box.heading - pose.heading));
-    if (rel < 20.0 * M_PI / 180.0 || rel > 160.0 * M_PI / 180.0) continue;
+    if (!crossing(other.box.heading, pose.heading)) continue;
     const Eigen::Vector2d dir(std::cos(other.box.heading), std::sin(other.box.heading));
     for (double t = 0.25; t <= options_.conflict_horizon + 1e-9; t += 0.25) {
       const Eigen::Vector2d po = other.box.center + other.speed * t * dir;
       const double se = s_cur + std::max(v, 2.0) * t;
       size_t i = 0;
       while (i + 1 < cur.lanes.size() && cur.offsets[i + 1] <= se) ++i;
+      if (!crossing(other.box.heading, map.heading_at(cur.lanes[i], se - cur.offsets[i]))) continue;
       const Eigen::Vector2d pe = map.point_at(cur.lanes[i], se - cur.offsets[i]);
       if ((po - pe).norm() < options_.conflict_radius) {
         const double gap = std::max(0.1, std::max(v, 2.0) * t - options_.conflict_radius);

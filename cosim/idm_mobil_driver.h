@@ -1,7 +1,8 @@
 // The paper's rule-based baseline: IDM longitudinal control on the leader of the ego's lane,
 // MOBIL lane choice, and Stanley steering along the route's lane centre lines, all through
 // the same [acc, steer] action as the learned agents. It reads the env's privileged state (road
-// map, route, nearby vehicles), which the learned agents never see.
+// map, route, nearby vehicles, SUMO's right of way at junctions), which the learned agents never
+// see.
 #pragma once
 
 #include <vector>
@@ -34,6 +35,11 @@ struct IdmMobilOptions {
   double conflict_horizon = 2.5;    ///< s, other vehicles' straight-line predictions checked
   double conflict_radius = 3.5;     ///< m, predicted centre distance that counts as a conflict
   double speed_gain = 0.5;          ///< 1/s, speed-error feedback on top of the IDM feed-forward
+  /// s: at a junction link SUMO holds closed (a foe with the right of way coming or waiting, a
+  /// red light) the driver stops at the stop line; after this long at a standstill there it goes
+  /// on its own crossing-traffic predictions (SUMO's drivers grow impatient too)
+  double junction_patience = 20.0;
+  double stop_line_gap = 1.0;       ///< m, front bumper to the stop line when stopped there
 
   /// Throws std::invalid_argument naming the first invalid field.
   void validate() const;
@@ -69,6 +75,7 @@ class IdmMobilDriver {
   IdmMobilOptions options_;
   int target_lane_ = -1;
   double since_change_ = 1e9;
+  double waited_ = 0.0;  // s at a standstill before the closed junction link ahead
 };
 
 }  // namespace lidarad::cosim

@@ -12,6 +12,7 @@ struct LibsumoApi {
   using VehicleType = libsumo::VehicleType;
   using Route = libsumo::Route;
   using Edge = libsumo::Edge;
+  using Lane = libsumo::Lane;
   static constexpr BackendKind kKind = BackendKind::kLibsumo;
 };
 

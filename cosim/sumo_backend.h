@@ -49,7 +49,7 @@ int handle_of(const std::string& id) {
 }  // namespace
 
 /// The TrafficBackend over one of SUMO's two couplings. `Api` names the coupling's classes:
-/// Simulation, Vehicle, VehicleType, Route and Edge (libsumo's or libtraci's, which share one
+/// Simulation, Vehicle, VehicleType, Route, Edge and Lane (libsumo's or libtraci's, which share one
 /// static interface) and kKind, its BackendKind.
 template <typename Api>
 class SumoBackend final : public TrafficBackend {
@@ -74,6 +74,7 @@ class SumoBackend final : public TrafficBackend {
   void add_ego(RouteHandle route, const std::string& type_id, int lane, double pos, double speed) override;
   bool move_ego(const Pose2& centre, double speed, double length) override;
   bool ego_in_network() const override { return ego_present_; }
+  std::optional<LinkRight> link_right(const std::string& from_lane, const std::string& via_lane) const override;
   void remove_ego() override;
   const std::vector<TrafficVehicle>& nearby_vehicles() const override { return nearby_; }
   std::vector<TrafficVehicle> all_vehicles() const override;
@@ -110,6 +111,8 @@ class SumoBackend final : public TrafficBackend {
   Eigen::Vector2d ego_centre_ = Eigen::Vector2d::Zero();
   std::unordered_map<int, std::pair<double, double>> sizes_;  // handle -> (length, width), m
   bool kinematic_route_added_ = false;
+  // "from-lane to-lane" -> the incoming lanes that go first (the net's fixed junction logic)
+  mutable std::unordered_map<std::string, std::vector<std::string>> foe_lanes_;
 };
 
 template <typename Api>
@@ -166,6 +169,7 @@ void SumoBackend<Api>::start(const SumoStartOptions& options) {
   time_cache_ = 0.0;
   kinematic_route_added_ = false;
   sizes_.clear();
+  foe_lanes_.clear();
   nearby_.clear();
   arrived_last_step_ = 0;
   background_count_ = 0;
@@ -491,6 +495,33 @@ bool SumoBackend<Api>::move_ego(const Pose2& centre, double speed, double length
   } catch (const std::exception&) {
     return false;
   }
+}
+
+template <typename Api>
+std::optional<LinkRight> SumoBackend<Api>::link_right(const std::string& from_lane, const std::string& via_lane) const {
+  std::vector<libsumo::TraCIConnection> links;
+  select();
+  try {
+    links = Api::Lane::getLinks(from_lane);
+  } catch (const libsumo::FatalTraCIError& e) {
+    fail("SUMO connection lost while reading the links of lane " + from_lane, e);
+  } catch (const std::exception&) {
+    return std::nullopt;  // not a lane of this net
+  }
+  for (const auto& l : links) {
+    if (l.approachedInternal != via_lane) continue;
+    const std::string key = from_lane + " " + l.approachedLane;
+    auto foes = foe_lanes_.find(key);
+    if (foes == foe_lanes_.end()) {
+      try {
+        foes = foe_lanes_.emplace(key, Api::Lane::getFoes(from_lane, l.approachedLane)).first;
+      } catch (const std::exception& e) {
+        fail("could not read the foes of the link " + from_lane + " -> " + l.approachedLane, e);
+      }
+    }
+    return LinkRight{l.isOpen, l.hasPrio, foes->second};
+  }
+  return std::nullopt;
 }
 
 template <typename Api>

@@ -13,6 +13,7 @@ struct TraciApi {
   using VehicleType = libtraci::VehicleType;
   using Route = libtraci::Route;
   using Edge = libtraci::Edge;
+  using Lane = libtraci::Lane;
   static constexpr BackendKind kKind = BackendKind::kTraci;
 };
 

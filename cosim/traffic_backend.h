@@ -68,6 +68,16 @@ struct TrafficVehicle {
   double speed = 0.0;    ///< m/s along its heading
 };
 
+/// SUMO's right of way at one junction link, from its own junction model.
+struct LinkRight {
+  /// A car arriving at the link now may enter (SUMO's MSLink::opened for a car of SUMO's default
+  /// type at the link's speed): no red light, and no foe it must give way to approaching in time.
+  bool open = true;
+  bool has_priority = true;  ///< a major link (SUMO state M, or green)
+  /// The incoming lanes (SUMO ids) whose cars go before this link's (SUMO's Lane::getFoes).
+  std::vector<std::string> priority_foe_lanes;
+};
+
 /// One SUMO simulation. Not thread-safe; a libsumo backend must be the only one in its process.
 class TrafficBackend {
  public:
@@ -117,6 +127,10 @@ class TrafficBackend {
   virtual void remove_ego() = 0;
   /// True while SUMO has the ego in its network.
   virtual bool ego_in_network() const = 0;
+
+  /// The right of way from the end of lane `from_lane` into junction lane `via_lane` (SUMO lane
+  /// ids) at this step; none when the net has no such link.
+  virtual std::optional<LinkRight> link_right(const std::string& from_lane, const std::string& via_lane) const = 0;
 
   /// Vehicles within options.context_radius of the ego after the last step (ego excluded).
   virtual const std::vector<TrafficVehicle>& nearby_vehicles() const = 0;

@@ -7,6 +7,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -231,6 +232,43 @@ TEST(TrafficBackend, UnsetLanePositionAndSpeedAreSumosDefaultsAndForeignRoutesAr
     EXPECT_NE(std::string(e.what()).find("route handle 5"), std::string::npos) << e.what();
   }
   EXPECT_THROW(backend->add_vehicle(RouteHandle{}, "car", 0, 10.0, 0.0), InputError);
+  backend->close();
+}
+
+// SUMO's right of way on the checked-in T-intersection: the minor arm's left turn (s_in_1 ->
+// :c_4_0) gives way to the main road, and closes while a main-road car approaches; the main
+// road's straight link has the priority.
+TEST(TrafficBackend, LinkRightIsSumosJunctionModel) {
+  auto backend = make_traffic_backend(BackendKind::kLibsumo);
+  auto options = straight_options();
+  options.net_file = testing::net_path("t_intersection");
+  backend->start(options);
+  const auto minor = backend->link_right("s_in_1", ":c_4_0");
+  ASSERT_TRUE(minor.has_value());
+  EXPECT_TRUE(minor->open);
+  EXPECT_FALSE(minor->has_priority);
+  const auto& foes = minor->priority_foe_lanes;
+  EXPECT_NE(std::find(foes.begin(), foes.end(), "w_in_1"), foes.end());
+  EXPECT_NE(std::find(foes.begin(), foes.end(), "e_in_1"), foes.end());
+  EXPECT_EQ(std::find(foes.begin(), foes.end(), "s_in_0"), foes.end());
+  const auto major = backend->link_right("w_in_1", ":c_6_1");
+  ASSERT_TRUE(major.has_value());
+  EXPECT_TRUE(major->has_priority);
+  EXPECT_TRUE(major->priority_foe_lanes.empty());
+  EXPECT_FALSE(backend->link_right("s_in_1", ":c_6_1").has_value());
+  EXPECT_FALSE(backend->link_right("no_such_lane", ":c_4_0").has_value());
+  VehicleTypeSpec car;
+  car.id = "car";
+  car.max_speed = 13.89;
+  backend->add_vehicle_type(car);
+  backend->add_vehicle(backend->add_route({"w_in", "e_out"}), "car", 1, 90.0, 10.0);
+  bool closed = false;
+  for (int k = 0; k < 20 && !closed; ++k) {
+    backend->step();
+    closed = !backend->link_right("s_in_1", ":c_4_0")->open;
+  }
+  EXPECT_TRUE(closed) << "a car coming up to the junction on the main road left the minor link open";
+  EXPECT_TRUE(backend->link_right("w_in_1", ":c_6_1")->open);
   backend->close();
 }
 
