@@ -112,6 +112,7 @@ CLI::App* add_import_command(CLI::App* app, ImportCommand* c) {
   route->add_option("--min-turn-radius", o.min_turn_radius_m, "m, routes avoid sharper edges and junction turns (0: no limit)")->capture_default_str();
   route->add_option("--min-edge-length", o.min_route_edge_length_m, "m, routes use no shorter edge (0: every edge)")->capture_default_str();
   route->add_option("--min-end-edge-length", o.min_end_edge_length_m, "m, an automatic route starts and ends on edges at least this long")->capture_default_str();
+  route->add_option("--yield-penalty", o.yield_turn_penalty_m, "m of route an automatic route gives up to avoid one turn that gives way at an unsignalised junction (0: the longest route)")->capture_default_str();
   route->add_option("--spawn-position", o.spawn_position_m, "m from the start of the first route edge")->capture_default_str();
   auto* geometry = im->add_option_group("geometry", "netconvert and the net's shape");
   geometry->add_option("--smooth-min-turn", o.smooth_min_turn_deg, "deg, OSM / OpenDRIVE: vertices turning more become arcs (<= 0: off)")->capture_default_str();

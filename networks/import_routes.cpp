@@ -14,6 +14,7 @@
 #include <numeric>
 #include <queue>
 #include <set>
+#include <tuple>
 #include <sstream>
 #include <unordered_map>
 #include <utility>
@@ -31,25 +32,30 @@ bool routable(const Net& net, int e) {
          net.edges[e].length >= net.min_route_edge_length;
 }
 
-ShortestPaths dijkstra(const Net& net, int source) {
+ShortestPaths dijkstra(const Net& net, int source, bool priority_first) {
   const double inf = std::numeric_limits<double>::infinity();
-  ShortestPaths sp{std::vector<double>(net.edges.size(), inf),
-                   std::vector<int>(net.edges.size(), -1)};
-  using Item = std::pair<double, int>;
+  ShortestPaths sp{std::vector<double>(net.edges.size(), inf), std::vector<int>(net.edges.size(), -1),
+                   std::vector<int>(net.edges.size(), std::numeric_limits<int>::max())};
+  // (turns that give way, length, edge), compared in that order; without priority_first the
+  // count stays 0 and this is plain Dijkstra on length
+  using Item = std::tuple<int, double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
   sp.dist[source] = net.edges[source].length;
-  queue.push({sp.dist[source], source});
+  sp.yields[source] = 0;
+  queue.push({0, sp.dist[source], source});
   while (!queue.empty()) {
-    const auto [d, e] = queue.top();
+    const auto [y, d, e] = queue.top();
     queue.pop();
-    if (d > sp.dist[e]) continue;
+    if (y > sp.yields[e] || (y == sp.yields[e] && d > sp.dist[e])) continue;
     for (const NetLink& link : net.out[e]) {
       if (!routable(net, link.to) || link.curvature > net.max_route_curvature) continue;
+      const int ny = y + (priority_first && link.yields ? 1 : 0);
       const double nd = d + link.via_length + net.edges[link.to].length;
-      if (nd < sp.dist[link.to]) {
+      if (ny < sp.yields[link.to] || (ny == sp.yields[link.to] && nd < sp.dist[link.to])) {
+        sp.yields[link.to] = ny;
         sp.dist[link.to] = nd;
         sp.prev[link.to] = e;
-        queue.push({nd, link.to});
+        queue.push({ny, nd, link.to});
       }
     }
   }
@@ -100,7 +106,8 @@ bool has_reversal(const Net& net, const std::vector<int>& path) {
   return false;
 }
 
-Route longest_route(const Net& net, int max_sources, double max_length, double min_end_length) {
+Route longest_route(const Net& net, int max_sources, double max_length, double min_end_length,
+                    double yield_penalty) {
   const auto end_ok = [&](int e) { return net.edges[e].length >= min_end_length; };
   std::vector<int> sources;
   for (int i = 0; i < static_cast<int>(net.edges.size()); ++i) {
@@ -116,23 +123,25 @@ Route longest_route(const Net& net, int max_sources, double max_length, double m
     sources = sampled;
   }
   Route best;
+  double best_score = -std::numeric_limits<double>::infinity();
   for (int s : sources) {
-    const ShortestPaths sp = dijkstra(net, s);
+    const ShortestPaths sp = dijkstra(net, s, true);
+    const auto score = [&](int e) { return sp.dist[e] - yield_penalty * sp.yields[e]; };
     std::vector<int> targets;
     for (int e = 0; e < static_cast<int>(net.edges.size()); ++e) {
-      if (std::isfinite(sp.dist[e]) && sp.dist[e] > best.length + 1e-9 &&
-          sp.dist[e] <= max_length && end_ok(e)) {
+      if (std::isfinite(sp.dist[e]) && score(e) > best_score + 1e-9 && sp.dist[e] <= max_length && end_ok(e)) {
         targets.push_back(e);
       }
     }
     std::sort(targets.begin(), targets.end(), [&](int a, int b) {
-      if (sp.dist[a] != sp.dist[b]) return sp.dist[a] > sp.dist[b];
+      if (score(a) != score(b)) return score(a) > score(b);
       return net.edges[a].id < net.edges[b].id;
     });
     for (int t : targets) {
       std::vector<int> path = path_to(sp, t);
       if (!has_reversal(net, path)) {
         best = {std::move(path), sp.dist[t]};
+        best_score = score(t);
         break;
       }
     }

@@ -230,6 +230,9 @@ void check_common_options(const ImportOptions& o) {
   if (!(o.min_end_edge_length_m >= 0.0)) {
     throw InputError("ImportOptions.min_end_edge_length_m: expected >= 0 m");
   }
+  if (!(o.yield_turn_penalty_m >= 0.0) || !std::isfinite(o.yield_turn_penalty_m)) {
+    throw InputError("ImportOptions.yield_turn_penalty_m: expected a finite value >= 0 m");
+  }
   if (!(o.min_turn_radius_m >= 0.0)) {
     throw InputError("ImportOptions.min_turn_radius_m: expected >= 0 m (0: no limit)");
   }

@@ -194,6 +194,9 @@ struct NetLink {
   /// 1/m, the sharpest bend from the from-lane's last metres through the junction lanes into the
   /// to-lane's first metres (the most drivable of the edge pair's lane connections)
   double curvature = 0.0;
+  /// the turn gives way at an unsignalised junction: SUMO state m, =, s or w on every lane
+  /// connection of the edge pair
+  bool yields = false;
 };
 
 struct Net {
@@ -224,12 +227,15 @@ Net parse_net(const std::string& path);
 struct ShortestPaths {
   std::vector<double> dist;  ///< route length from the source's start to each edge's end, m
   std::vector<int> prev;     ///< predecessor edge, -1 for the source / unreachable
+  std::vector<int> yields;   ///< junction turns that give way on each path (NetLink::yields)
 };
 
 /// An edge routes may use: passenger cars allowed, within the net's bend and length limits.
 bool routable(const Net& net, int e);
 
-ShortestPaths dijkstra(const Net& net, int source);
+/// Shortest paths from `source`. With priority_first, each path is the one with the fewest turns
+/// that give way (NetLink::yields) and, among those, the shortest.
+ShortestPaths dijkstra(const Net& net, int source, bool priority_first = false);
 
 std::vector<int> path_to(const ShortestPaths& sp, int target);
 
@@ -246,10 +252,12 @@ Route user_route(const Net& net, const ImportOptions& o, const std::string& net_
 /// True when the path uses an edge and its reverse (from/to swapped): a U-turn through a loop.
 bool has_reversal(const Net& net, const std::vector<int>& path);
 
-/// The longest shortest path without reversal and at most max_length long among the sampled
-/// sources, starting and ending on edges at least min_end_length long (ties: first source and
-/// target by id).
-Route longest_route(const Net& net, int max_sources, double max_length, double min_end_length);
+/// The best automatic route among the sampled sources: paths without reversal, at most
+/// max_length long, starting and ending on edges at least min_end_length long, each the path
+/// with the fewest turns that give way (dijkstra, priority_first); the one with the largest
+/// length - yield_penalty x those turns wins (ties: first source and target by id).
+Route longest_route(const Net& net, int max_sources, double max_length, double min_end_length,
+                    double yield_penalty);
 
 std::vector<std::string> route_ids(const Net& net, const Route& route);
 

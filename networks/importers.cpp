@@ -126,7 +126,8 @@ ImportResult import_with_netconvert(const std::string& input, const std::string&
   const double budget = o.route_fit == RouteFit::kRouteFitsHorizon
                             ? o.horizon_steps * dt * o.planning_speed_mps
                             : std::numeric_limits<double>::infinity();
-  const Route route = o.from_edge.empty() ? longest_route(net, o.route_sample_sources, budget, o.min_end_edge_length_m)
+  const Route route = o.from_edge.empty() ? longest_route(net, o.route_sample_sources, budget, o.min_end_edge_length_m,
+                                                                  o.yield_turn_penalty_m)
                                           : user_route(net, o, r.net_file);
   if (route.edges.empty()) {
     throw InputError(at_location(input, 0, "the imported net has no drivable (passenger) edge"));

@@ -79,6 +79,11 @@ struct ImportOptions {
   /// (room to spawn, and a final road to arrive on; OSM nets have edges of 0.2 m inside
   /// roundabouts). Default 20 m.
   double min_end_edge_length_m = 20.0;
+  /// OSM / OpenDRIVE, automatic route: each turn that gives way at an unsignalised junction (a
+  /// minor road's link, SUMO state m, =, s or w) counts as this many metres less route, so the
+  /// route keeps to roads with the right of way where that costs little length. m, >= 0;
+  /// 0: the longest route. Default 50 m.
+  double yield_turn_penalty_m = 50.0;
   /// Ego spawn, metres from the start of the first route edge (OSM / OpenDRIVE; clamped to half
   /// the first edge's length). ScenarioNet spawns at the SDC's first valid pose instead.
   double spawn_position_m = 5.0;

@@ -163,11 +163,16 @@ Net parse_net(const std::string& path) {
     auto& links = net.out[fi->second];
     auto existing = std::find_if(links.begin(), links.end(),
                                  [&](const NetLink& l) { return l.to == ti->second; });
+    const char* state = c->Attribute("state");
+    const bool yields = state != nullptr && state[0] != '\0' && std::strchr("m=sw", state[0]) != nullptr;
     if (existing == links.end()) {
-      links.push_back({ti->second, via, curvature});
-    } else if (curvature < existing->curvature) {
-      existing->via_length = via;
-      existing->curvature = curvature;
+      links.push_back({ti->second, via, curvature, yields});
+    } else {
+      existing->yields = existing->yields && yields;
+      if (curvature < existing->curvature) {
+        existing->via_length = via;
+        existing->curvature = curvature;
+      }
     }
   }
   return net;

@@ -6,7 +6,10 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <string>
+#include <utility>
 
 #include "cosim/driving_env.h"
 #include "cosim/idm_mobil_driver.h"
@@ -34,7 +37,7 @@ const fs::path kOsmnxPlanet = kOsmnxData / "planet_10.068,48.135_10.071,48.137.o
   } while (0)
 
 // imports `osm` (decompressed first when it ends in .bz2) into a fresh folder
-ImportResult import_file(const fs::path& osm, const std::string& name) {
+ImportResult import_file(const fs::path& osm, const std::string& name, ImportOptions o = {}) {
   const std::string dir = testing::temp_dir("debian_" + name);
   fs::path input = osm;
   if (osm.extension() == ".bz2") {
@@ -42,16 +45,45 @@ ImportResult import_file(const fs::path& osm, const std::string& name) {
     const std::string cmd = "bzip2 -dc '" + osm.string() + "' > '" + input.string() + "'";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   }
-  ImportOptions o;
   o.out_dir = dir;
   o.name = name;
   return import_osm(input.string(), o);
 }
 
-// IDM+MOBIL episodes without traffic on an imported scenario; returns how many end in success
-int idm_mobil_successes(const ImportResult& r, int episodes) {
+// turns of the written route that give way at an unsignalised junction: consecutive route edges
+// whose every lane connection in the net has SUMO state m, =, s or w
+int yielding_turns(const ImportResult& r) {
+  std::map<std::pair<std::string, std::string>, bool> yields;  // (from, to) -> every connection yields
+  std::ifstream net(r.net_file);
+  std::string line;
+  auto attribute = [](const std::string& l, const std::string& name) {
+    const auto p = l.find(" " + name + "=\"");
+    if (p == std::string::npos) return std::string();
+    const auto b = p + name.size() + 3;
+    return l.substr(b, l.find('"', b) - b);
+  };
+  while (std::getline(net, line)) {
+    if (line.find("<connection ") == std::string::npos) continue;
+    const std::string state = attribute(line, "state");
+    const bool y = !state.empty() && std::string("m=sw").find(state[0]) != std::string::npos;
+    const auto key = std::make_pair(attribute(line, "from"), attribute(line, "to"));
+    const auto it = yields.find(key);
+    yields[key] = (it == yields.end() || it->second) && y;
+  }
+  int n = 0;
+  for (std::size_t k = 0; k + 1 < r.route_edges.size(); ++k) {
+    const auto it = yields.find({r.route_edges[k], r.route_edges[k + 1]});
+    EXPECT_NE(it, yields.end()) << r.route_edges[k] << " -> " << r.route_edges[k + 1] << " is not a connection";
+    if (it != yields.end() && it->second) ++n;
+  }
+  return n;
+}
+
+// IDM+MOBIL episodes (seeds 10000, ...) on an imported scenario with SUMO traffic of `density`
+// (default none); returns how many end in success
+int idm_mobil_successes(const ImportResult& r, int episodes, double density = 0.0) {
   cosim::ScenarioSpec spec = cosim::load_scenario_spec(r.scenario_file);
-  spec.density = 0.0;
+  spec.density = density;
   cosim::DrivingEnv env(cosim::fixed_net_provider(spec), cosim::EnvOptions{});
   int successes = 0;
   for (int k = 0; k < episodes; ++k) {
@@ -76,6 +108,27 @@ TEST(DebianNets, WestOaklandImportsWithATrafficLightAndADrivableRoute) {
   EXPECT_GT(r.route_length_m, 200.0);
   EXPECT_EQ(YAML::LoadFile(r.scenario_file)["route"]["edges"].size(), r.route_edges.size());
   EXPECT_EQ(idm_mobil_successes(r, 3), 3);
+}
+
+// The longest route of West Oakland turns left twice from minor roads across busy priority roads
+// (SUMO's own cars queue there at density 0.1); the automatic route gives up a little length to
+// keep to roads with the right of way.
+TEST(DebianNets, WestOaklandRouteKeepsToRoadsWithTheRightOfWay) {
+  REQUIRE_DEBIAN_FILE(kWestOakland);
+  const ImportResult r = import_file(kWestOakland, "west_oakland_prio");
+  EXPECT_EQ(yielding_turns(r), 0);
+  ImportOptions longest;
+  longest.yield_turn_penalty_m = 0.0;
+  const ImportResult l = import_file(kWestOakland, "west_oakland_longest", longest);
+  EXPECT_GE(yielding_turns(l), 1);
+  EXPECT_GT(l.route_length_m, r.route_length_m);
+  EXPECT_GT(r.route_length_m, l.route_length_m - 50.0 * yielding_turns(l));
+}
+
+TEST(DebianNets, IdmMobilFinishesWestOaklandInTraffic) {
+  REQUIRE_DEBIAN_FILE(kWestOakland);
+  const ImportResult r = import_file(kWestOakland, "west_oakland_traffic");
+  EXPECT_GE(idm_mobil_successes(r, 5, 0.1), 4);
 }
 
 TEST(DebianNets, OsmnxPlanetExtractImportsAndCanBeDriven) {
