@@ -18,6 +18,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Warnings on everywhere, for our code only (third-party headers are SYSTEM).
 set(LIDARAD_WARNINGS -Wall -Wextra)
 
+# LIDARAD_SANITIZE (ASan + UBSan) and LIDARAD_FUZZ (libFuzzer harnesses under fuzz/), both off
+include(cmake/sanitizers.cmake)
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -59,4 +62,7 @@ if(LIDARAD_BUILD_BENCH)
 endif()
 if(LIDARAD_BUILD_PYTHON AND LIDARAD_BUILD_MODEL)
   add_subdirectory(python)
+endif()
+if(LIDARAD_FUZZ)
+  add_subdirectory(fuzz)
 endif()

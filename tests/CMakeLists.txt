@@ -33,3 +33,6 @@ endif()
 lidarad_test_suite(safety_tests ${CMAKE_CURRENT_SOURCE_DIR}/safety/*_test.cpp lidarad_cosim)
 target_compile_definitions(safety_tests PRIVATE LIDARAD_BIN="$<TARGET_FILE:lidarad>")
 add_dependencies(safety_tests lidarad)
+if(LIDARAD_BUILD_MODEL)
+  target_compile_definitions(safety_tests PRIVATE LIDARAD_WITH_MODEL=1)  # lidarad train exists
+endif()

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Runs every libFuzzer harness of fuzz/ for SECONDS each on seed corpora built from the
+# repository's scenarios and nets, the real third-party files of ../shared/data (read in place,
+# never copied into the repository) and a ScenarioNet import of them; prints executions and
+# findings per harness. Needs a fuzz build (docs/safety.md):
+#   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DLIDARAD_FUZZ=ON -DLIDARAD_BUILD_MODEL=OFF \
+#         -DLIDARAD_BUILD_TESTS=OFF -DLIDARAD_BUILD_BENCH=OFF -DLIDARAD_BUILD_PYTHON=OFF
+#   cmake --build build-fuzz -j2
+#   fuzz/run.sh [SECONDS] [HARNESS...]     (default 60 s, every harness; WORK=dir keeps corpora)
+# A finding stops that harness and leaves its input as WORK/<harness>/crash-* (or leak-*,
+# timeout-*, oom-*); fuzz/regressions/
+# holds the ones fixed, replayed by the normal ctest (tests/safety/fuzz_regressions_test.cpp).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SECONDS_EACH=${1:-60}
+shift || true
+BUILD=${BUILD:-build-fuzz}
+WORK=${WORK:-/tmp/lidarad_fuzz}
+SHARED=${SHARED:-../shared/data}
+HARNESSES=("$@")
+[ ${#HARNESSES[@]} -gt 0 ] || HARNESSES=(fuzz_scenario_yaml fuzz_road_map fuzz_net_reader fuzz_track_log fuzz_block_string)
+mkdir -p "$WORK"
+
+seed() {  # seed HARNESS FILE...
+  local dir="$WORK/$1/seeds"
+  mkdir -p "$dir"
+  shift
+  for f in "$@"; do [ -f "$f" ] && cp "$f" "$dir/$(basename "$f")"; done
+  return 0
+}
+seed fuzz_scenario_yaml scenarios/*.yaml
+seed fuzz_road_map networks/nets/*.net.xml
+seed fuzz_net_reader networks/nets/*.net.xml
+seed fuzz_block_string
+seed fuzz_track_log
+for s in "\x00SCX" "\x01rRTO" "\x02yYSC" "\x03CCCC" "\x04XTXT" "\x05O"; do printf "$s" > "$WORK/fuzz_block_string/seeds/$(echo "$s" | tr -dc 'A-Za-z')"; done
+# a real track log, cut small (big inputs make every execution slow): the Waymo scene through
+# lidarad import, its SDC and two other tracks over 6 steps
+if [ -f "$SHARED/scenarionet/sd_waymo_v1.2_eb4b91b10ca94ff2.pkl" ] && [ -x build/apps/lidarad ]; then
+  if [ ! -f "$WORK/import/waymo.tracks.json" ]; then
+    build/apps/lidarad import scenarionet "$SHARED/scenarionet/sd_waymo_v1.2_eb4b91b10ca94ff2.pkl" \
+      --out "$WORK/import" --name waymo > /dev/null
+  fi
+  mkdir -p "$WORK/fuzz_track_log/seeds"
+  /usr/bin/python3 - "$WORK/import/waymo.tracks.json" "$WORK/fuzz_track_log/seeds/waymo_cut.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+keep = [t for t in d["tracks"] if t["id"] == d["sdc_id"]] + [t for t in d["tracks"] if t["id"] != d["sdc_id"]][:2]
+for t in keep:
+    for k in ("valid", "x", "y", "heading", "vx", "vy"):
+        t[k] = t[k][:6]
+d["tracks"], d["num_steps"] = keep, 6
+json.dump(d, open(sys.argv[2], "w"))
+PY
+fi
+printf '{"dt":0.1,"num_steps":1,"sdc_id":"1","tracks":[{"id":"1","type":"VEHICLE","length":4.5,"width":2,"valid":[true],"x":[0],"y":[0],"heading":[0],"vx":[1],"vy":[0]}]}' \
+  > "$WORK/fuzz_track_log/seeds/small.json"
+printf "%-20s %8s %12s %10s %s\n" harness seconds executions exec/s findings
+for h in "${HARNESSES[@]}"; do
+  bin="$BUILD/fuzz/$h"
+  [ -x "$bin" ] || { echo "$h: $bin not built" >&2; exit 1; }
+  mkdir -p "$WORK/$h/corpus"
+  log="$WORK/$h/fuzz.log"
+  # -timeout: one input may take 10 s (block strings place geometry); the first finding stops
+  # the harness (its input is left as crash-*)
+  ( cd "$WORK/$h" && "$OLDPWD/$bin" corpus seeds -max_total_time="$SECONDS_EACH" -timeout=10 \
+      -rss_limit_mb=2048 -print_final_stats=1 > "$log" 2>&1 ) || true
+  execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | awk '{s += $2} END {print s + 0}')
+  findings=$(find "$WORK/$h" -maxdepth 1 \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l)
+  printf "%-20s %8s %12s %10s %s\n" "$h" "$SECONDS_EACH" "$execs" "$((execs / SECONDS_EACH))" "$findings"
+done
