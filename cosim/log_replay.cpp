@@ -21,7 +21,7 @@ constexpr double kKinematicMaxSpeed = 70.0;    // m/s, never limits a logged car
 void LogReplay::reset(std::shared_ptr<const Scenario> scenario) {
   scenario_ = std::move(scenario);
   const size_t n = scenario_->log->tracks.size();
-  handle_.assign(n, -1);
+  handle_.assign(n, VehicleHandle{});
   skip_.assign(n, 0);
   type_added_.assign(n, 0);
   kinematic_.clear();
@@ -83,17 +83,17 @@ void LogReplay::update(TrafficBackend& backend, int frame, const Pose2& ego) {
     if (t.id == log.sdc_id || skip_[i]) continue;
     const bool valid = frame < log.num_steps && t.valid[static_cast<size_t>(frame)] && t.length > 0.0;
     if (!valid) {
-      if (handle_[i] >= 0) {
+      if (handle_[i].valid()) {
         backend.remove_vehicle(handle_[i]);
         kinematic_.erase(handle_[i]);
-        handle_[i] = -1;
+        handle_[i] = {};
       }
       continue;
     }
     const size_t k = static_cast<size_t>(frame);
     const Pose2 pose{t.x[k], t.y[k], t.heading[k]};
     const double speed = std::hypot(t.vx[k], t.vy[k]);
-    if (handle_[i] >= 0) {
+    if (handle_[i].valid()) {
       backend.move_vehicle(handle_[i], pose, speed, t.length);
       continue;
     }
@@ -131,7 +131,7 @@ void LogReplay::vehicles(const std::vector<TrafficVehicle>& sumo_nearby, const E
   if (frame_ < log.num_steps) {
     const size_t k = static_cast<size_t>(frame_);
     for (size_t i = 0; i < log.tracks.size(); ++i) {
-      if (handle_[i] < 0) continue;
+      if (!handle_[i].valid()) continue;
       const Track& t = log.tracks[i];
       TrafficVehicle v;
       v.handle = handle_[i];

@@ -5,7 +5,7 @@
 #pragma once
 
 #include <memory>
-#include <unordered_set>
+#include <set>
 #include <vector>
 
 #include <Eigen/Core>
@@ -40,10 +40,10 @@ class LogReplay {
   bool hand_to_sumo(TrafficBackend& backend, size_t track);
 
   std::shared_ptr<const Scenario> scenario_;
-  std::vector<int> handle_;       // per track: SUMO handle of a kinematic copy (-1 = none)
+  std::vector<VehicleHandle> handle_;  // per track: the kinematic copy in SUMO (invalid = none)
   std::vector<char> skip_;        // per track: overlapped the ego at spawn, or handed to SUMO
   std::vector<char> type_added_;  // per track: the track's SUMO vehicle type exists
-  std::unordered_set<int> kinematic_;  // SUMO handles that mirror log tracks
+  std::set<VehicleHandle> kinematic_;  // the SUMO vehicles that mirror log tracks
   std::vector<int> scratch_lanes_;
   int frame_ = 0;
 };

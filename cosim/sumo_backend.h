@@ -37,12 +37,13 @@ inline double sumo_from_heading(double heading_rad) {
   return a;
 }
 
-int handle_of(const std::string& id) {
-  if (id.rfind(kBackgroundPrefix, 0) != 0) return -1;
+// the handle of a SUMO vehicle id this backend made (bg<index>); none for any other id
+VehicleHandle handle_of(const std::string& id) {
+  if (id.rfind(kBackgroundPrefix, 0) != 0) return {};
   try {
-    return std::stoi(id.substr(2));
+    return VehicleHandle{std::stoi(id.substr(2))};
   } catch (...) {
-    return -1;
+    return {};
   }
 }
 
@@ -65,12 +66,13 @@ class SumoBackend final : public TrafficBackend {
   double time() const override;
   void add_vehicle_type(const VehicleTypeSpec& type) override;
   RouteHandle add_route(const std::vector<std::string>& edges) override;
-  int add_vehicle(RouteHandle route, const std::string& type_id, std::optional<int> lane, std::optional<double> pos,
-                  std::optional<double> speed) override;
-  int add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed, double length) override;
-  void move_vehicle(int handle, const Pose2& pose, double speed, double length) override;
-  void remove_vehicle(int handle) override;
-  void set_frozen(int handle, bool frozen) override;
+  VehicleHandle add_vehicle(RouteHandle route, const std::string& type_id, std::optional<int> lane,
+                            std::optional<double> pos, std::optional<double> speed) override;
+  VehicleHandle add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed,
+                                      double length) override;
+  void move_vehicle(VehicleHandle handle, const Pose2& pose, double speed, double length) override;
+  void remove_vehicle(VehicleHandle handle) override;
+  void set_frozen(VehicleHandle handle, bool frozen) override;
   void add_ego(RouteHandle route, const std::string& type_id, int lane, double pos, double speed) override;
   bool move_ego(const Pose2& centre, double speed, double length) override;
   bool ego_in_network() const override { return ego_present_; }
@@ -89,8 +91,11 @@ class SumoBackend final : public TrafficBackend {
   void select() const;
   void launch(const SumoStartOptions& options);
   void read_context();
-  // the SUMO id of a route this backend made; throws InputError for any other handle
+  // the SUMO id of a route / vehicle this backend made; throws InputError for any other handle
   std::string route_id(RouteHandle route) const;
+  std::string vehicle_id(VehicleHandle vehicle) const;
+  // the next vehicle's handle and SUMO id
+  std::pair<VehicleHandle, std::string> new_vehicle();
 
   SumoStartOptions options_;
   bool running_ = false;
@@ -351,11 +356,24 @@ RouteHandle SumoBackend<Api>::add_route(const std::vector<std::string>& edges) {
 }
 
 template <typename Api>
-int SumoBackend<Api>::add_vehicle(RouteHandle route, const std::string& type_id, std::optional<int> lane,
-                                       std::optional<double> pos, std::optional<double> speed) {
+std::string SumoBackend<Api>::vehicle_id(VehicleHandle vehicle) const {
+  if (!vehicle.valid() || vehicle.index >= next_handle_)
+    throw InputError("SUMO: vehicle handle " + std::to_string(vehicle.index) +
+                     " was not made by this backend since its last start (add_vehicle / add_kinematic_vehicle)");
+  return kBackgroundPrefix + std::to_string(vehicle.index);
+}
+
+template <typename Api>
+std::pair<VehicleHandle, std::string> SumoBackend<Api>::new_vehicle() {
+  const VehicleHandle handle{next_handle_++};
+  return {handle, kBackgroundPrefix + std::to_string(handle.index)};
+}
+
+template <typename Api>
+VehicleHandle SumoBackend<Api>::add_vehicle(RouteHandle route, const std::string& type_id, std::optional<int> lane,
+                                            std::optional<double> pos, std::optional<double> speed) {
   const std::string rid = route_id(route);
-  const int handle = next_handle_++;
-  const std::string id = kBackgroundPrefix + std::to_string(handle);
+  const auto [handle, id] = new_vehicle();
   try {
     select();
     Api::Vehicle::add(id, rid, type_id, "now", lane ? std::to_string(*lane) : "best", pos ? format_number(*pos) : "base",
@@ -367,10 +385,9 @@ int SumoBackend<Api>::add_vehicle(RouteHandle route, const std::string& type_id,
 }
 
 template <typename Api>
-int SumoBackend<Api>::add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed,
-                                                 double length) {
-  const int handle = next_handle_++;
-  const std::string id = kBackgroundPrefix + std::to_string(handle);
+VehicleHandle SumoBackend<Api>::add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed,
+                                                      double length) {
+  const auto [handle, id] = new_vehicle();
   try {
     select();
     if (!kinematic_route_added_) {
@@ -389,8 +406,8 @@ int SumoBackend<Api>::add_kinematic_vehicle(const std::string& type_id, const Po
 }
 
 template <typename Api>
-void SumoBackend<Api>::move_vehicle(int handle, const Pose2& pose, double speed, double length) {
-  const std::string id = kBackgroundPrefix + std::to_string(handle);
+void SumoBackend<Api>::move_vehicle(VehicleHandle handle, const Pose2& pose, double speed, double length) {
+  const std::string id = vehicle_id(handle);
   const double fx = pose.x + 0.5 * length * std::cos(pose.heading);
   const double fy = pose.y + 0.5 * length * std::sin(pose.heading);
   try {
@@ -406,18 +423,19 @@ void SumoBackend<Api>::move_vehicle(int handle, const Pose2& pose, double speed,
 }
 
 template <typename Api>
-void SumoBackend<Api>::remove_vehicle(int handle) {
+void SumoBackend<Api>::remove_vehicle(VehicleHandle handle) {
+  const std::string id = vehicle_id(handle);
   try {
     select();
-    Api::Vehicle::remove(kBackgroundPrefix + std::to_string(handle));
+    Api::Vehicle::remove(id);
   } catch (const std::exception& e) {
-    fail("could not remove vehicle bg" + std::to_string(handle), e);
+    fail("could not remove vehicle " + id, e);
   }
 }
 
 template <typename Api>
-void SumoBackend<Api>::set_frozen(int handle, bool frozen) {
-  const std::string id = kBackgroundPrefix + std::to_string(handle);
+void SumoBackend<Api>::set_frozen(VehicleHandle handle, bool frozen) {
+  const std::string id = vehicle_id(handle);
   // SUMO's default lane-change mode (LC2013 with every motivation, respecting others)
   constexpr int kDefaultLaneChangeMode = 1621;
   try {
@@ -557,9 +575,9 @@ void SumoBackend<Api>::read_context() {
     if ((front - ego_centre).squaredNorm() > (options_.context_radius + 12.0) * (options_.context_radius + 12.0)) continue;
     TrafficVehicle v;
     v.handle = handle_of(id);
-    auto size = sizes_.find(v.handle);
+    auto size = sizes_.find(v.handle.index);
     if (size == sizes_.end())
-      size = sizes_.emplace(v.handle, std::make_pair(Api::Vehicle::getLength(id), Api::Vehicle::getWidth(id))).first;
+      size = sizes_.emplace(v.handle.index, std::make_pair(Api::Vehicle::getLength(id), Api::Vehicle::getWidth(id))).first;
     v.box.length = size->second.first;
     v.box.width = size->second.second;
     v.box.heading = heading_from_sumo(Api::Vehicle::getAngle(id));

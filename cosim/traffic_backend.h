@@ -61,9 +61,20 @@ struct RouteHandle {
   bool valid() const { return index >= 0; }
 };
 
+/// A background vehicle that add_vehicle or add_kinematic_vehicle made; default-constructed =
+/// none. Handles are valid until the next start() and order vehicles by insertion (the stable
+/// order everything downstream relies on).
+struct VehicleHandle {
+  int index = -1;  ///< 0, 1, ... in the order the backend inserted the vehicles
+  bool valid() const { return index >= 0; }
+  friend bool operator==(VehicleHandle a, VehicleHandle b) { return a.index == b.index; }
+  friend bool operator!=(VehicleHandle a, VehicleHandle b) { return a.index != b.index; }
+  friend bool operator<(VehicleHandle a, VehicleHandle b) { return a.index < b.index; }
+};
+
 /// A vehicle as the env sees it.
 struct TrafficVehicle {
-  int handle = -1;       ///< our id of the vehicle (>= 0); the ego is never reported
+  VehicleHandle handle;  ///< the vehicle's handle (invalid for a vehicle the backend did not insert); the ego is never reported
   OrientedBox box;       ///< centre (m, world), heading (rad CCW from +x), length and width (m)
   double speed = 0.0;    ///< m/s along its heading
 };
@@ -104,18 +115,21 @@ class TrafficBackend {
   /// `lane` of the route's first edge (none: SUMO's best lane), its front `pos` m along that edge
   /// (none: where SUMO's departure finds room), at `speed` m/s (none: the most that is safe).
   /// Returns its handle. Throws InputError for a route handle that add_route did not make.
-  virtual int add_vehicle(RouteHandle route, const std::string& type_id, std::optional<int> lane,
-                          std::optional<double> pos, std::optional<double> speed) = 0;
+  virtual VehicleHandle add_vehicle(RouteHandle route, const std::string& type_id, std::optional<int> lane,
+                                    std::optional<double> pos, std::optional<double> speed) = 0;
   /// Inserts a vehicle that follows a log kinematically (placed by move_vehicle every step; SUMO
   /// never moves it itself) at centre pose `pose` with `speed` (m/s). Returns its handle.
-  virtual int add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed, double length) = 0;
+  virtual VehicleHandle add_kinematic_vehicle(const std::string& type_id, const Pose2& pose, double speed,
+                                              double length) = 0;
+  /// The calls below throw InputError for a handle that this backend did not make since its last
+  /// start() (default-constructed, or from another backend or simulation).
   /// Places vehicle `handle` exactly at centre pose `pose` with `speed` (m/s) for the next step.
-  virtual void move_vehicle(int handle, const Pose2& pose, double speed, double length) = 0;
+  virtual void move_vehicle(VehicleHandle handle, const Pose2& pose, double speed, double length) = 0;
   /// Removes a background vehicle now.
-  virtual void remove_vehicle(int handle) = 0;
+  virtual void remove_vehicle(VehicleHandle handle) = 0;
   /// Holds background vehicle `handle` at standstill with no lane changes (frozen = true, also
   /// before its insertion), or hands it back to SUMO's car following and lane changing.
-  virtual void set_frozen(int handle, bool frozen) = 0;
+  virtual void set_frozen(VehicleHandle handle, bool frozen) = 0;
 
   /// Inserts the ego on `route` (speed mode 0, lane-change mode 0: SUMO never moves it itself)
   /// and reports the vehicles around it after every step.

@@ -52,11 +52,11 @@ RouteHandle TrafficSpawner::route(TrafficBackend& backend, int route_index) {
   return route;
 }
 
-int TrafficSpawner::add_car(TrafficBackend& backend, std::mt19937_64& rng, int lane, double centre) {
+VehicleHandle TrafficSpawner::add_car(TrafficBackend& backend, std::mt19937_64& rng, int lane, double centre) {
   const RoadMap& map = *scenario_->map;
   const Lane& l = map.lane(lane);
   const auto& routes = routes_from_edge_[static_cast<size_t>(l.edge)];
-  if (routes.empty()) return -1;
+  if (routes.empty()) return {};
   const VehicleTypeSpec& type = draw_type(rng);
   const int r = routes[std::uniform_int_distribution<size_t>(0, routes.size() - 1)(rng)];
   // SUMO places a vehicle by its front bumper; MetaDrive's spawn longitude is the car's centre
@@ -112,8 +112,8 @@ void TrafficSpawner::reset_blocks(TrafficBackend& backend, std::mt19937_64& rng)
       std::shuffle(slots.begin(), slots.end(), rng);
       const size_t count = std::min(slots.size(), static_cast<size_t>(cars.metadrive_count));
       for (size_t k = 0; k < count; ++k) {
-        const int h = add_car(backend, rng, slots[k].lane, slots[k].centre);
-        if (h < 0) continue;
+        const VehicleHandle h = add_car(backend, rng, slots[k].lane, slots[k].centre);
+        if (!h.valid()) continue;
         backend.set_frozen(h, true);
         cars.handles.push_back(h);
       }
@@ -130,7 +130,7 @@ void TrafficSpawner::reset_blocks(TrafficBackend& backend, std::mt19937_64& rng)
     metadrive_count_ += count;
     std::shuffle(slots.begin(), slots.end(), rng);
     for (int k = 0; k < count && k < static_cast<int>(slots.size()); ++k)
-      if (add_car(backend, rng, slots[static_cast<size_t>(k)].lane, slots[static_cast<size_t>(k)].centre) >= 0) ++initial_count_;
+      if (add_car(backend, rng, slots[static_cast<size_t>(k)].lane, slots[static_cast<size_t>(k)].centre).valid()) ++initial_count_;
   }
 }
 
@@ -178,7 +178,7 @@ void TrafficSpawner::wake(TrafficBackend& backend, int ego_edge) {
   if (next_block_ >= blocks_.size() || ego_edge < 0) return;
   BlockCars& next = blocks_[next_block_];
   if (ego_edge != next.trigger_edge) return;
-  for (int h : next.handles) backend.set_frozen(h, false);
+  for (const VehicleHandle h : next.handles) backend.set_frozen(h, false);
   next.awake = true;
   ++next_block_;
 }

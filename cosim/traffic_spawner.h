@@ -33,7 +33,7 @@ struct BlockCars {
   int block = 0;               ///< index into Scenario::traffic_blocks
   int trigger_edge = -1;       ///< road-map edge that wakes them (trigger/hybrid)
   int metadrive_count = 0;     ///< MetaDrive's formula for this block and density
-  std::vector<int> handles;    ///< the backend handles of the cars placed at reset
+  std::vector<VehicleHandle> handles;  ///< the cars placed at reset
   bool awake = false;          ///< trigger/hybrid: the ego has entered the trigger edge
 };
 
@@ -76,8 +76,8 @@ class TrafficSpawner {
   const VehicleTypeSpec& draw_type(std::mt19937_64& rng) const;
   // the SUMO route of traffic route `route_index`, added on first use in an episode
   RouteHandle route(TrafficBackend& backend, int route_index);
-  // inserts a car centred `centre` m along road-map lane `lane`; -1 when no traffic route leaves its edge
-  int add_car(TrafficBackend& backend, std::mt19937_64& rng, int lane, double centre);
+  // inserts a car centred `centre` m along road-map lane `lane`; none when no traffic route leaves its edge
+  VehicleHandle add_car(TrafficBackend& backend, std::mt19937_64& rng, int lane, double centre);
   std::vector<Slot> slots_of(const std::vector<int>& lanes) const;
   double lanes_length(const std::vector<int>& lanes) const;
   void reset_blocks(TrafficBackend& backend, std::mt19937_64& rng);

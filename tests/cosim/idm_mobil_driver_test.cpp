@@ -99,7 +99,7 @@ double front_before_priority_car_arrived(const IdmMobilOptions& options, bool* c
   car.id = "priority_car";
   car.max_speed = 13.89;
   env.traffic().add_vehicle_type(car);
-  const int handle = env.traffic().add_vehicle(env.traffic().add_route({"w_in", "e_out"}), "priority_car", 1, 75.0, 13.89);
+  const VehicleHandle handle = env.traffic().add_vehicle(env.traffic().add_route({"w_in", "e_out"}), "priority_car", 1, 75.0, 13.89);
   IdmMobilDriver driver(options);
   driver.begin_episode(env);
   double front = -1e9;

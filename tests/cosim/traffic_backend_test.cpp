@@ -207,7 +207,7 @@ TEST(TrafficBackend, EgoDroppedBySumoIsInsertedAgain) {
   EXPECT_TRUE(backend->ego_in_network());
 }
 
-TEST(TrafficBackend, UnsetLanePositionAndSpeedAreSumosDefaultsAndForeignRoutesAreRefused) {
+TEST(TrafficBackend, UnsetLanePositionAndSpeedAreSumosDefaultsAndForeignHandlesAreRefused) {
   auto backend = make_traffic_backend(BackendKind::kLibsumo);
   backend->start(straight_options());
   VehicleTypeSpec car;
@@ -216,11 +216,15 @@ TEST(TrafficBackend, UnsetLanePositionAndSpeedAreSumosDefaultsAndForeignRoutesAr
   const RouteHandle east = backend->add_route({"east"});
   EXPECT_EQ(east.index, 0);
   // no lane, position or speed: SUMO's "best" lane, "base" position and "max" speed
-  backend->add_vehicle(east, "car", std::nullopt, std::nullopt, std::nullopt);
-  backend->add_vehicle(east, "car", 2, 200.0, 0.0);
+  const VehicleHandle first = backend->add_vehicle(east, "car", std::nullopt, std::nullopt, std::nullopt);
+  const VehicleHandle second = backend->add_vehicle(east, "car", 2, 200.0, 0.0);
+  EXPECT_TRUE(first.valid());
+  EXPECT_TRUE(first < second);
   backend->step();
   const auto cars = backend->all_vehicles();
   ASSERT_EQ(cars.size(), 2u);
+  EXPECT_EQ(cars[0].handle.index, first.index);
+  EXPECT_EQ(cars[1].handle.index, second.index);
   EXPECT_LT(cars[0].box.center.x(), 20.0);  // departs at the start of the edge
   EXPECT_GT(cars[0].speed, 0.0);            // at the most it can (not 0)
   EXPECT_NEAR(cars[1].box.center.x(), 200.0 - 0.5 * car.length, 0.5);
@@ -232,6 +236,18 @@ TEST(TrafficBackend, UnsetLanePositionAndSpeedAreSumosDefaultsAndForeignRoutesAr
     EXPECT_NE(std::string(e.what()).find("route handle 5"), std::string::npos) << e.what();
   }
   EXPECT_THROW(backend->add_vehicle(RouteHandle{}, "car", 0, 10.0, 0.0), InputError);
+  // vehicle handles this backend never made
+  try {
+    backend->set_frozen(VehicleHandle{7}, true);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("vehicle handle 7"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(backend->remove_vehicle(VehicleHandle{}), InputError);
+  EXPECT_THROW(backend->move_vehicle(VehicleHandle{2}, Pose2{10.0, 0.0, 0.0}, 0.0, 4.5), InputError);
+  backend->remove_vehicle(second);
+  backend->step();
+  EXPECT_EQ(backend->all_vehicles().size(), 1u);
   backend->close();
 }
 

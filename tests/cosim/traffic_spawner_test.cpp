@@ -120,7 +120,7 @@ TEST(TrafficSpawner, CarsOnlyOnSpawnLanesAndNoInverseTrafficByDefault) {
         on_spawn = on_spawn || any_in(under, t.spawn_edges) || (inverse && any_in(under, t.inverse_edges));
         if (any_in(under, t.inverse_edges)) ++on_inverse;
       }
-      EXPECT_TRUE(on_spawn) << "car " << v.handle << " at " << v.box.center.transpose();
+      EXPECT_TRUE(on_spawn) << "car " << v.handle.index << " at " << v.box.center.transpose();
     }
     if (inverse) {
       EXPECT_GT(on_inverse, 0);
@@ -131,8 +131,8 @@ TEST(TrafficSpawner, CarsOnlyOnSpawnLanesAndNoInverseTrafficByDefault) {
 }
 
 // Cars by handle.
-std::map<int, Eigen::Vector2d> positions(TrafficBackend& backend) {
-  std::map<int, Eigen::Vector2d> out;
+std::map<VehicleHandle, Eigen::Vector2d> positions(TrafficBackend& backend) {
+  std::map<VehicleHandle, Eigen::Vector2d> out;
   for (const auto& v : backend.all_vehicles()) out[v.handle] = v.box.center;
   return out;
 }
@@ -146,10 +146,10 @@ TEST(TrafficSpawner, TriggerModeKeepsCarsFrozenUntilTheEgoEntersTheirBlock) {
   ASSERT_EQ(blocks.size(), 2u);
   ASSERT_FALSE(blocks[0].handles.empty());
   ASSERT_FALSE(blocks[1].handles.empty());
-  auto moved = [&](const std::map<int, Eigen::Vector2d>& before, const std::vector<int>& handles) {
+  auto moved = [&](const std::map<VehicleHandle, Eigen::Vector2d>& before, const std::vector<VehicleHandle>& handles) {
     const auto now = positions(env.traffic());
     int n = 0;
-    for (int h : handles)
+    for (const VehicleHandle h : handles)
       if ((now.at(h) - before.at(h)).norm() > 0.5) ++n;
     return n;
   };
@@ -188,11 +188,11 @@ TEST(TrafficSpawner, RespawnEntriesOnlyOnRespawnLanes) {
     respawn.insert(respawn.end(), c.map.blocks[b].traffic.respawn_edges.begin(), c.map.blocks[b].traffic.respawn_edges.end());
   auto env = make_env(c);
   env.reset(7);
-  std::set<int> seen;
+  std::set<VehicleHandle> seen;
   int checked = 0;
   for (const auto& v : env.traffic().all_vehicles()) {
     seen.insert(v.handle);
-    EXPECT_TRUE(any_in(edges_under(*c.scenario, v), respawn)) << "initial car " << v.handle;
+    EXPECT_TRUE(any_in(edges_under(*c.scenario, v), respawn)) << "initial car " << v.handle.index;
     ++checked;
   }
   int respawned = 0;
@@ -200,7 +200,7 @@ TEST(TrafficSpawner, RespawnEntriesOnlyOnRespawnLanes) {
     ASSERT_FALSE(env.step(Action{0.0, 0.0}).terminated);
     for (const auto& v : env.traffic().all_vehicles()) {
       if (!seen.insert(v.handle).second) continue;
-      EXPECT_TRUE(any_in(edges_under(*c.scenario, v), respawn)) << "respawned car " << v.handle << " step " << k;
+      EXPECT_TRUE(any_in(edges_under(*c.scenario, v), respawn)) << "respawned car " << v.handle.index << " step " << k;
       ++respawned;
     }
   }
@@ -218,7 +218,7 @@ TEST(TrafficSpawner, SameSeedSameTraffic) {
   env.reset(8);
   const auto b = positions(env.traffic());
   ASSERT_EQ(a.size(), b.size());
-  for (const auto& [h, p] : a) EXPECT_NEAR((b.at(h) - p).norm(), 0.0, 1e-9) << h;
+  for (const auto& [h, p] : a) EXPECT_NEAR((b.at(h) - p).norm(), 0.0, 1e-9) << h.index;
   bool differs = other.size() != a.size();
   for (const auto& [h, p] : a)
     if (!differs && other.count(h) && (other.at(h) - p).norm() > 1e-6) differs = true;
