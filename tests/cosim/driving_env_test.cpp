@@ -9,6 +9,8 @@
 
 #include "core/error.h"
 #include "cosim/idm_mobil_driver.h"
+#include "networks/block_generator.h"
+#include "networks/net_cache.h"
 #include "support/test_paths.h"
 
 namespace lidarad::cosim {
@@ -24,6 +26,52 @@ std::unique_ptr<DrivingEnv> make_env(const ScenarioSpec& spec, BackendKind kind 
   EnvOptions o;
   o.backend = kind;
   return std::make_unique<DrivingEnv>(fixed_net_provider(spec), o);
+}
+
+// MetaDrive's navigation on generated maps with every block type (S C X T O r R y Y): the two
+// checkpoints of the observation (entries 9-13 and 14-18: forward and left offset over 50 m)
+// are the ends of the current and the next real road. Driven by IDM+MOBIL without traffic, at
+// every step where both lie within 50 m (not clipped), checkpoint 1 is the current road's end
+// and checkpoint 2 lies at least 4 m beyond it.
+TEST(DrivingEnv, NavigationCheckpointsAreTheEndsOfTheCurrentAndTheNextRealRoad) {
+  static const std::string cache = testing::temp_dir("driving_env_nets");
+  for (const std::string blocks : {"SCX", "TOr", "RyY"}) {
+    const auto g = networks::generate_map(blocks, 3);
+    ScenarioSpec spec = spec_of("mixed", 0.0);
+    spec.route_edges = g.route_edges;
+    const auto sc = Scenario::compile(spec, networks::build_net(g, cache).net_path, networks::block_traffic(g));
+    DrivingEnv env([sc](uint64_t) { return sc; }, EnvOptions{});
+    env.reset(3);
+    IdmMobilDriver driver;
+    driver.begin_episode(env);
+    int checked = 0;
+    int roads_seen = 0;
+    int last_road = -1;
+    StepResult r;
+    do {
+      r = env.step(driver.act(env));
+      const Pose2& p = env.state().ego_pose;
+      const Eigen::Vector2d c(p.x, p.y), fwd(std::cos(p.heading), std::sin(p.heading)), left(-fwd.y(), fwd.x());
+      auto checkpoint = [&](int i) {
+        const float* nav = r.obs.data() + ObservationSpec::kEgoDim + 5 * i;
+        return Eigen::Vector2d(c + (2.0 * nav[0] - 1.0) * 50.0 * fwd + (2.0 * nav[1] - 1.0) * 50.0 * left);
+      };
+      const auto& route = env.route();
+      const int k = route.current_segment();
+      if (k != last_road) ++roads_seen;
+      last_road = k;
+      if (k + 1 >= static_cast<int>(route.segments().size())) continue;
+      const Eigen::Vector2d end1 = route.segment(k).end_point, end2 = route.segment(k + 1).end_point;
+      if ((end1 - c).norm() > 49.0 || (end2 - c).norm() > 49.0) continue;
+      EXPECT_NEAR((checkpoint(0) - end1).norm(), 0.0, 0.01) << blocks << " road " << k;
+      EXPECT_NEAR((checkpoint(1) - end2).norm(), 0.0, 0.01) << blocks << " road " << k;
+      EXPECT_GE((checkpoint(1) - checkpoint(0)).norm(), 4.0) << blocks << " road " << k;
+      ++checked;
+    } while (!r.terminated && !r.truncated);
+    EXPECT_TRUE(r.info.success) << blocks;
+    EXPECT_GT(checked, 50) << blocks;
+    EXPECT_EQ(roads_seen, static_cast<int>(env.route().segments().size())) << blocks << ": every road in turn";
+  }
 }
 
 TEST(DrivingEnv, ObservationLayoutAndRanges) {
