@@ -173,7 +173,11 @@ std::shared_ptr<const RoadMap> RoadMap::load(const std::string& net_file) {
       if (a != b && !map->edges_[a].internal && !map->edges_[b].internal &&
           map->edges_[a].from_node == map->edges_[b].to_node && map->edges_[a].to_node == map->edges_[b].from_node)
         map->opposite_[a].push_back(static_cast<int>(b));
-  map->build_index();
+  try {
+    map->build_index();
+  } catch (const InputError& e) {
+    throw InputError(net_file + ": " + e.what());
+  }
   return map;
 }
 
@@ -278,6 +282,17 @@ void RoadMap::build_index() {
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
+  // a net of real roads spans kilometres: a larger extent is a broken file (and would make the
+  // grid unbounded); cells grow past 10 m so that the grid keeps at most kMaxCells cells
+  constexpr double kMaxExtent = 1.0e6;  // m
+  constexpr double kMaxCells = 4.0e6;
+  const Eigen::Vector2d size = hi - lo;
+  if (!(size.x() >= 0.0 && size.y() >= 0.0 && size.x() <= kMaxExtent && size.y() <= kMaxExtent)) {
+    throw InputError("the net's shapes span " + std::to_string(size.x()) + " x " + std::to_string(size.y()) +
+                     " m, more than " + std::to_string(static_cast<int>(kMaxExtent / 1000.0)) +
+                     " km (coordinates out of range)");
+  }
+  cell_ = std::max(10.0, std::sqrt((size.x() + 60.0) * (size.y() + 60.0) / kMaxCells));
   origin_ = lo - Eigen::Vector2d(20.0, 20.0);
   nx_ = static_cast<int>(std::ceil((hi.x() - origin_.x() + 20.0) / cell_)) + 1;
   ny_ = static_cast<int>(std::ceil((hi.y() - origin_.y() + 20.0) / cell_)) + 1;
@@ -309,11 +324,9 @@ void RoadMap::build_index() {
 }
 
 int RoadMap::cell_of(const Eigen::Vector2d& p) const {
-  const Eigen::Vector2d q = p - origin_;
-  const int x = static_cast<int>(std::floor(q.x() / cell_));
-  const int y = static_cast<int>(std::floor(q.y() / cell_));
-  if (x < 0 || y < 0 || x >= nx_ || y >= ny_) return -1;
-  return x * ny_ + y;
+  const Eigen::Vector2d q = (p - origin_) / cell_;
+  if (!(q.x() >= 0.0 && q.y() >= 0.0 && q.x() < nx_ && q.y() < ny_)) return -1;  // outside, or not finite
+  return static_cast<int>(q.x()) * ny_ + static_cast<int>(q.y());
 }
 
 void RoadMap::lanes_at(const Eigen::Vector2d& p, std::vector<int>* out) const {

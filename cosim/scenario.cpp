@@ -21,6 +21,8 @@ void check_keys(const YAML::Node& node, const std::string& section, const std::s
                 const std::string& file) {
   if (!node.IsMap()) throw InputError(at_location(file, line_of(node), "'" + section + "' must be a mapping"));
   for (const auto& kv : node) {
+    if (!kv.first.IsScalar())  // a YAML complex key ("? ...")
+      throw InputError(at_location(file, line_of(kv.first), "a key of " + section + " must be a plain name"));
     const auto key = kv.first.as<std::string>();
     if (!allowed.count(key)) {
       std::string list;
@@ -130,7 +132,7 @@ ScenarioSpec load_scenario_spec(const std::string& path) {
   if (const auto ego = root["ego"]) {
     check_keys(ego, "ego", {"spawn_lane", "spawn_position", "initial_speed"}, path);
     if (ego["spawn_lane"]) {
-      if (ego["spawn_lane"].as<std::string>() == "random") s.spawn_lane = -1;
+      if (ego["spawn_lane"].IsScalar() && ego["spawn_lane"].as<std::string>() == "random") s.spawn_lane = -1;
       else s.spawn_lane = get<int>(ego, "spawn_lane", path, "a lane index or 'random'");
     }
     if (ego["spawn_position"]) s.spawn_position = get<double>(ego, "spawn_position", path, "a number (m)");

@@ -160,9 +160,12 @@ double max_curvature(const std::vector<const Polyline*>& pieces, double s_from, 
     const auto it = std::lower_bound(seg_end.begin(), seg_end.end(), std::clamp(s, 0.0, total));
     return seg_heading[std::min<std::size_t>(it - seg_end.begin(), seg_end.size() - 1)];
   };
-  constexpr double kStep = 0.25;  // m between window centres
+  // m between window centres: 0.25, or more on pieces so long that 10^5 windows do not cover them
+  // (a broken file's kilometres-long lane would otherwise take hours)
+  const double from = std::max(0.0, s_from), to = std::min(total, s_to);
+  const double step = std::max(0.25, (to - from) / 1.0e5);
   double worst = 0.0;
-  for (double c = std::max(0.0, s_from); c <= std::min(total, s_to) + 1e-9; c += kStep) {
+  for (double c = from; c <= to + 1e-9; c += step) {
     const double turn = std::fabs(std::remainder(
         heading(c + 0.5 * kBendWindow) - heading(c - 0.5 * kBendWindow), 2.0 * kPi));
     worst = std::max(worst, turn / kBendWindow);

@@ -40,6 +40,11 @@ REQUIRED_KEYS = ("length", "metadata", "tracks", "map_features")
 ALL_KEYS = "id, version, length, metadata, tracks, dynamic_map_states, map_features"
 REQUIRED_STATE_KEYS = ("position", "heading", "velocity", "valid")
 
+# Coordinates are metres in the log's frame (Waymo: within 10^4 m of its origin); a larger one is a
+# broken file, and would make the lane sampling below ask for terabytes.
+MAX_COORDINATE = 1.0e7
+MAX_SAMPLES = 100000  # points per polyline in sample_points
+
 # Lane width estimation (metres).
 MIN_LANE_WIDTH = 2.5
 MAX_LANE_WIDTH = 4.5
@@ -425,7 +430,11 @@ def polyline_xy(feature):
     pts = np.asarray(feature.get("polyline", np.zeros((0, 2))), dtype=np.float64)
     if pts.ndim != 2 or pts.shape[0] == 0:
         return np.zeros((0, 2))
-    return pts[:, :2]
+    xy = pts[:, :2]
+    if (np.abs(xy[np.isfinite(xy)]) > MAX_COORDINATE).any():
+        raise ReaderError("a map feature has coordinates beyond %g m (expected a log's local frame)"
+                          % MAX_COORDINATE)
+    return xy
 
 
 def point_polyline_distances(points, polyline):
@@ -447,7 +456,7 @@ def sample_points(polyline, step):
     s = np.concatenate([[0.0], np.cumsum(seg)])
     if s[-1] <= 0.0:
         return polyline[:1]
-    n = max(2, int(math.ceil(s[-1] / step)) + 1)
+    n = min(MAX_SAMPLES, max(2, int(math.ceil(s[-1] / step)) + 1))
     q = np.linspace(0.0, s[-1], n)
     return np.stack([np.interp(q, s, polyline[:, 0]), np.interp(q, s, polyline[:, 1])], axis=1)
 
@@ -721,7 +730,8 @@ def main(argv):
             dump(argv[2], argv[3], width)
         except ReaderError as e:
             fail(argv[2], str(e))
-        except (TypeError, ValueError, KeyError, AttributeError, IndexError, OverflowError) as e:
+        except (TypeError, ValueError, KeyError, AttributeError, IndexError, OverflowError,
+                MemoryError) as e:
             # plain data (load_pickle checked that) of the wrong shape somewhere
             fail(argv[2], "not a ScenarioNet scenario (%s: %s; expected keys %s with ScenarioNet's "
                  "value types)" % (type(e).__name__, e, ALL_KEYS))

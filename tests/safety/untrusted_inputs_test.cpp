@@ -155,6 +155,12 @@ open(os.path.join(DIR, 'garbage.pkl'), 'wb').write(b'\x80\x04' + bytes(range(256
 class Repr:  # str() of a list of 10^5 references to one 1 kB string: a 100 MB repr from 200 kB
     def __reduce__(self): return (str, (['a' * 1000] * 100000,))
 dump('repr_amplifier.pkl', Repr())
+# found by fuzz/fuzz_scenarionet_reader.py: a flipped exponent bit puts a lane 10^300 m away, and
+# sampling it every 5 m asked numpy for 100 TiB
+real = pickle.load(open(SRC, 'rb'))
+lane = next(f for f in real['map_features'].values() if f.get('type') == 'LANE_SURFACE_STREET')
+lane['polyline'] = lane['polyline'].astype('f8') * 1e300
+dump('far_lane.pkl', real)
 open(os.path.join(DIR, 'newobj_str.pkl'), 'wb').write(b'\x80\x04\x8c\x08builtins\x8c\x03str\x93)\x81.')
 )PY");
   struct Case {
@@ -172,6 +178,7 @@ open(os.path.join(DIR, 'newobj_str.pkl'), 'wb').write(b'\x80\x04\x8c\x08builtins
       {"garbage.pkl", "corrupt or truncated pickle"},
       {"repr_amplifier.pkl", "refused pickle: builtins.str called on list"},
       {"newobj_str.pkl", "NEWOBJ class argument must be a type"},
+      {"far_lane.pkl", "a map feature has coordinates beyond 1e+07 m"},
   };
   for (const Case& c : cases) {
     const ProgramRun r = import("scenarionet", dir_ / c.file, dir_ / "out");
