@@ -44,7 +44,17 @@ T get(const YAML::Node& node, const std::string& key, const std::string& file, c
 
 std::string resolve(const std::string& path, const std::string& yaml_file) {
   if (path.empty() || fs::path(path).is_absolute()) return path;
-  return fs::weakly_canonical(fs::absolute(fs::path(yaml_file).parent_path() / path)).string();
+  // error_code overloads: a path the OS refuses (too long, a loop) is reported as "not found"
+  // by the caller, not thrown as std::filesystem::filesystem_error
+  std::error_code ec;
+  const fs::path joined = fs::absolute(fs::path(yaml_file).parent_path() / path, ec);
+  const fs::path canonical = fs::weakly_canonical(joined, ec);
+  return (ec ? joined : canonical).string();
+}
+
+bool file_exists(const std::string& path) {
+  std::error_code ec;
+  return fs::exists(path, ec);
 }
 
 }  // namespace
@@ -82,7 +92,7 @@ void ScenarioSpec::validate() const {
 }
 
 ScenarioSpec load_scenario_spec(const std::string& path) {
-  if (!fs::exists(path)) throw InputError(path + ": scenario file not found");
+  if (!file_exists(path)) throw InputError(path + ": scenario file not found");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -105,7 +115,7 @@ ScenarioSpec load_scenario_spec(const std::string& path) {
   check_keys(map, "map", {"net", "blocks", "num_blocks", "lanes", "lane_width", "traffic_lights", "scenarionet"}, path);
   if (map["scenarionet"]) {
     s.map.scenarionet = resolve(get<std::string>(map, "scenarionet", path, "a path"), path);
-    if (!fs::exists(s.map.scenarionet))
+    if (!file_exists(s.map.scenarionet))
       throw InputError(at_location(path, line_of(map["scenarionet"]), "ScenarioNet scenario not found: " + s.map.scenarionet));
   }
   if (map["net"]) s.map.net_file = resolve(get<std::string>(map, "net", path, "a path"), path);
@@ -120,7 +130,7 @@ ScenarioSpec load_scenario_spec(const std::string& path) {
     else s.map.lane_width = get<double>(map, "lane_width", path, "a number (m) or 'random'");
   }
   if (map["traffic_lights"]) s.map.traffic_lights = get<bool>(map, "traffic_lights", path, "true or false");
-  if (!s.map.net_file.empty() && !fs::exists(s.map.net_file))
+  if (!s.map.net_file.empty() && !file_exists(s.map.net_file))
     throw InputError(at_location(path, line_of(map["net"]), "net file not found: " + s.map.net_file));
 
   if (const auto route = root["route"]) {

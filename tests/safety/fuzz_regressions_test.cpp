@@ -94,6 +94,22 @@ TEST(FuzzRegressions, ScenarioYamlComplexKeyIsAnInputError) {
   std::filesystem::remove_all(dir);
 }
 
+// fuzz_scenario_yaml found: a map.net path with a 300-character name made std::filesystem throw
+// (ENAMETOOLONG) out of load_scenario_spec instead of "net file not found". (Its input is one of
+// fuzz/regressions/fuzz_scenario_yaml, replayed above.)
+TEST(FuzzRegressions, ScenarioYamlPathTooLongIsNotFound) {
+  const std::string dir = testing::temp_dir("fuzz_regressions_long");
+  const std::string file = dir + "/long.yaml";
+  std::ofstream(file) << "name: x\nmap:\n  net: ../" << std::string(300, 'u') << ".net.xml\n";
+  try {
+    (void)cosim::load_scenario_spec(file);
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(file + ":3: net file not found: "), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
 // fuzz_net_reader found (a 10 s timeout): a lane 10^93 m long made the importers' curvature scan
 // step through it every 0.25 m.
 TEST(FuzzRegressions, NetReaderFinishesOnAnAbsurdlyLongLane) {
