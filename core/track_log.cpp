@@ -1,6 +1,7 @@
 #include "core/track_log.h"
 
 #include <fstream>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -35,7 +36,13 @@ TrackLog load_track_log(const std::string& path) {
   TrackLog log;
   try {
     log.dt = j.at("dt").get<double>();
-    log.num_steps = j.at("num_steps").get<int>();
+    // an integer JSON number in int's range (get<int> of 1e57 would be undefined behaviour)
+    const Json& num_steps = j.at("num_steps");
+    if (!num_steps.is_number_integer() || num_steps.get<long long>() < 0 ||
+        num_steps.get<long long>() > std::numeric_limits<int>::max()) {
+      throw InputError(at_location(path, 0, "num_steps: expected an integer >= 0, got " + num_steps.dump()));
+    }
+    log.num_steps = num_steps.get<int>();
     log.sdc_id = j.at("sdc_id").get<std::string>();
     const auto n = static_cast<std::size_t>(log.num_steps);
     for (const Json& t : j.at("tracks")) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/track_log.h"
 #include "cosim/road_map.h"
 #include "cosim/scenario.h"
 #include "networks/import_support.h"
@@ -106,6 +107,25 @@ TEST(FuzzRegressions, ScenarioYamlPathTooLongIsNotFound) {
     ADD_FAILURE() << "expected an InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(file + ":3: net file not found: "), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// fuzz_track_log found (UBSan): num_steps 1e57 was converted to int.
+TEST(FuzzRegressions, TrackLogNumStepsOutOfRangeIsAnInputError) {
+  for (const auto& f : regression_inputs("fuzz_track_log")) {
+    EXPECT_THROW((void)load_track_log(f.string()), InputError) << f;
+  }
+  const std::string dir = testing::temp_dir("fuzz_regressions_tracks");
+  const std::string file = dir + "/t.json";
+  for (const std::string n : {"1e57", "99999999999999999999999", "-1", "2.5", "\"3\""}) {
+    std::ofstream(file) << R"({"dt": 0.1, "num_steps": )" << n << R"(, "sdc_id": "1", "tracks": []})";
+    try {
+      (void)load_track_log(file);
+      ADD_FAILURE() << n << ": expected an InputError";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("num_steps: expected an integer >= 0"), std::string::npos) << e.what();
+    }
   }
   std::filesystem::remove_all(dir);
 }
