@@ -4,7 +4,6 @@
 #include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
@@ -14,6 +13,7 @@
 #include <string>
 
 #include "cosim/scenario.h"
+#include "support/run_program.h"
 #include "support/test_paths.h"
 
 namespace lidarad::apps {
@@ -21,26 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct ProgramRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-// runs the lidarad program with `args` (already quoted where needed)
-ProgramRun lidarad(const std::string& args) {
-  const std::string cmd = std::string("'") + LIDARAD_BIN + "' " + args + " 2>&1";
-  ProgramRun r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+using testing::lidarad;
+using testing::ProgramRun;
+using testing::quoted;
 
 std::string data_file(const std::string& rel) { return testing::shared_data_dir() + "/" + rel; }
 

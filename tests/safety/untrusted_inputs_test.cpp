@@ -2,7 +2,6 @@
 // carry code, pickles outside the reader's allow-list, failed imports (nothing may stay behind) and
 // numeric command-line options that make no sense. Every case runs the real program.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
@@ -14,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "support/run_program.h"
 #include "support/test_paths.h"
 
 namespace lidarad {
@@ -21,26 +21,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct ProgramRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-ProgramRun run_shell(const std::string& cmd) {
-  ProgramRun r;
-  FILE* pipe = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
-
-ProgramRun lidarad(const std::string& args) { return run_shell(quoted(LIDARAD_BIN) + " " + args); }
+using testing::lidarad;
+using testing::ProgramRun;
+using testing::quoted;
+using testing::run_shell;
 
 std::string real_pickle() {
   return testing::shared_data_dir() + "/scenarionet/sd_waymo_v1.2_eb4b91b10ca94ff2.pkl";
