@@ -1,5 +1,6 @@
 #include "apps/agent_factory.h"
 
+#include <filesystem>
 #include <stdexcept>
 
 #include "core/error.h"
@@ -66,6 +67,18 @@ WorldModelConfig world_model_config(const std::string& name, const YAML::Node& c
 }
 
 }  // namespace
+
+YAML::Node load_agent_config(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": agent config file not found");
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(at_location(path, e.mark.line + 1, "malformed YAML: " + e.msg));
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ": cannot read YAML: " + e.msg);
+  }
+}
 
 std::vector<std::string> agent_names() {
   std::vector<std::string> names = {"sac", "ppo", "dreamerv3", "r2dreamer"};

@@ -12,6 +12,10 @@
 
 namespace lidarad::apps {
 
+/// Reads an agent option file (`train --config FILE`, or a run's config.yaml): YAML::LoadFile with
+/// every failure an InputError naming the file (and the line, for malformed YAML).
+YAML::Node load_agent_config(const std::string& path);
+
 /// The agent names `lidarad train --agent` accepts.
 std::vector<std::string> agent_names();
 

@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/agent_factory.h"
+#include "apps/run_dir.h"
 #include "core/error.h"
 
 namespace lidarad::apps {
@@ -32,6 +33,18 @@ class AgentPolicy final : public Policy {
 
 }  // namespace
 
+void load_agent_checkpoint(model::Agent* agent, const std::string& checkpoint_dir) {
+  verify_checksums(checkpoint_dir);
+  try {
+    agent->load((fs::path(checkpoint_dir) / "agent").string());
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // LibTorch's reader (c10::Error) and the agents' own checks (std::runtime_error)
+    throw InputError(checkpoint_dir + ": cannot load the agent: " + e.what());
+  }
+}
+
 std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore) {
   return std::make_unique<AgentPolicy>(agent, nullptr, explore);
 }
@@ -53,14 +66,22 @@ std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const s
   }
   const fs::path cfg = run / "config.yaml";
   if (!fs::exists(cfg)) throw InputError(cfg.string() + ": missing (the checkpoint's run configuration)");
-  const YAML::Node config = YAML::LoadFile(cfg.string());
-  const auto agent_name = config["train"]["agent"].as<std::string>();
+  const YAML::Node config = load_agent_config(cfg.string());
+  std::string agent_name;
+  uint64_t seed = 0;
+  std::string device;
+  try {
+    agent_name = config["train"]["agent"].as<std::string>();
+    seed = config["train"]["seed"].as<uint64_t>();
+    device = config["train"]["device"].as<std::string>("cpu");
+  } catch (const YAML::Exception& e) {
+    throw InputError(at_location(cfg.string(), e.mark.line + 1, "expected train.agent, train.seed and train.device: " + e.msg));
+  }
   if (!expected_name.empty() && expected_name != "idm-mobil" && expected_name != agent_name)
     throw InputError(checkpoint + " holds a '" + agent_name + "' agent, not '" + expected_name + "'");
   const auto spec = ObservationSpec::metadrive();
-  auto agent = make_agent(agent_name, spec, config["agent"], config["train"]["seed"].as<uint64_t>(),
-                          config["train"]["device"].as<std::string>("cpu"));
-  agent->load((ck / "agent").string());
+  auto agent = make_agent(agent_name, spec, config["agent"], seed, device);
+  load_agent_checkpoint(agent.get(), ck.string());
   model::Agent* raw = agent.get();
   return std::make_unique<AgentPolicy>(raw, std::move(agent), explore);
 }

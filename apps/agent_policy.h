@@ -19,6 +19,12 @@ namespace lidarad::apps {
 /// the agent explores with. A non-finite action is replaced by [0, 0].
 std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore = false);
 
+/// Loads checkpoint folder `checkpoint_dir` (runs/NAME/checkpoints/step_N) into `agent`: its
+/// checksums are verified first (apps/run_dir.h), then the agent's own archives are read; any
+/// failure (a damaged, truncated or foreign file, a tensor of the wrong shape) is an InputError
+/// naming the folder.
+void load_agent_checkpoint(model::Agent* agent, const std::string& checkpoint_dir);
+
 /// Loads the agent saved in `checkpoint_dir`; `expected_name` (if not "" or "idm-mobil") must
 /// match the saved agent's name. Throws InputError for a missing or unreadable checkpoint.
 std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint_dir, const std::string& expected_name,

@@ -9,7 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
+#ifdef LIDARAD_WITH_MODEL
 #include "apps/agent_policy.h"
+#endif
 #include "apps/run_dir.h"
 #include "apps/scenario_loader.h"
 #include "core/error.h"
@@ -145,7 +147,12 @@ EvalResult run_eval(const EvalOptions& o) {
   const auto seeds = evaluation_seeds(spec, o.episodes, o.seed);
   std::unique_ptr<Policy> policy;
   if (!o.checkpoint.empty()) {
+#ifdef LIDARAD_WITH_MODEL
     policy = make_agent_policy(o.checkpoint, o.policy, o.stochastic);
+#else
+    throw InputError("--checkpoint " + o.checkpoint + ": this lidarad was built without the model library "
+                     "(LIDARAD_BUILD_MODEL=OFF), so it cannot load agents");
+#endif
   } else if (o.policy == "idm-mobil") {
     policy = std::make_unique<IdmMobilPolicy>();
   } else if (o.policy == "random") {

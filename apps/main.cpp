@@ -11,7 +11,9 @@
 
 #include "apps/eval.h"
 #include "apps/scenarios_cmd.h"
+#ifdef LIDARAD_WITH_MODEL
 #include "apps/train.h"
+#endif
 #include "core/blas_threads.h"
 #include "core/error.h"
 
@@ -89,6 +91,7 @@ int main(int argc, char** argv) {
                  "write every observation (reset and each step, all entries, float32-exact) as CSV to FILE");
   add_env_options(ev, &eval.env, &eval_backend);
 
+#ifdef LIDARAD_WITH_MODEL
   lidarad::apps::TrainOptions train;
   std::string train_backend = "libsumo";
   double train_density = -1.0;
@@ -121,6 +124,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   tr->add_option("--device", train.device, "cpu | cuda")->capture_default_str();
   add_env_options(tr, &train.env, &train_backend);
+#endif
   int threads = 1;
   app.add_option("--threads", threads,
                  "LibTorch intra-op threads (default 1: the env is single-threaded and two pools fighting over "
@@ -166,6 +170,7 @@ int main(int argc, char** argv) {
     if (sc_show->parsed()) return lidarad::apps::scenarios_show(sc_file, sc_seeds);
     if (sc_build->parsed()) return lidarad::apps::scenarios_build(sc_file, sc_seeds);
     if (im->parsed()) return lidarad::apps::run_import(imp);
+#ifdef LIDARAD_WITH_MODEL
     if (tr->parsed()) {
       if (*tr_density) train.density = train_density;
       train.steps_given = tr_steps->count() > 0;
@@ -176,6 +181,7 @@ int main(int argc, char** argv) {
       const auto r = lidarad::apps::run_train(train);
       if (r.interrupted) return 130;
     }
+#endif
   } catch (const lidarad::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

@@ -78,6 +78,7 @@ void save_checkpoint(const std::string& out, const model::Agent& agent, const Tr
   fs::create_directories(tmp);
   agent.save((tmp / "agent").string());
   write_text_atomically((tmp / "trainer.json").string(), to_json(st).dump(2) + "\n");
+  write_checksums(tmp.string());  // last: a folder with a complete manifest is a complete checkpoint
   fs::remove_all(final_dir);
   fs::rename(tmp, final_dir);
   // the pointer to the newest complete checkpoint moves last, atomically
@@ -139,12 +140,7 @@ TrainResult run_train(const TrainOptions& given) {
   if (!stored.IsNull() && stored["agent"]) {
     agent_config = stored["agent"];
   } else if (!o.agent_config.empty()) {
-    if (!fs::exists(o.agent_config)) throw InputError(o.agent_config + ": agent config file not found");
-    try {
-      agent_config = YAML::LoadFile(o.agent_config);
-    } catch (const YAML::ParserException& e) {
-      throw InputError(at_location(o.agent_config, e.mark.line + 1, "malformed YAML: " + e.msg));
-    }
+    agent_config = load_agent_config(o.agent_config);
   }
   if (o.resume.empty() && fs::exists(fs::path(o.out) / "config.yaml"))
     throw InputError(o.out + " already holds a run; use --resume " + o.out + " to continue it or choose another --out");
@@ -159,12 +155,23 @@ TrainResult run_train(const TrainOptions& given) {
   if (!o.resume.empty()) {
     const std::string ck = latest_checkpoint(o.out);
     if (ck.empty()) throw InputError(o.out + ": no complete checkpoint to resume from");
+    load_agent_checkpoint(agent.get(), ck);  // checks the checksums first
     std::ifstream in(fs::path(ck) / "trainer.json");
-    st = trainer_from_json(nlohmann::json::parse(in));
-    agent->load((fs::path(ck) / "agent").string());
+    try {
+      st = trainer_from_json(nlohmann::json::parse(in));
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(ck + "/trainer.json: not a trainer state: " + e.what());
+    }
     std::istringstream rs(st.seed_rng);
     rs >> seed_rng;
-    if (o.progress) std::printf("[train] resumed %s at env step %lld (%lld episodes)\n", ck.c_str(), st.env_steps, st.episodes);
+    // what the killed run logged after this checkpoint is logged again from here
+    const LogCut cut = cut_logs_after(o.out, st.env_steps);
+    if (o.progress) {
+      std::printf("[train] resumed %s at env step %lld (%lld episodes)\n", ck.c_str(), st.env_steps, st.episodes);
+      if (cut.metrics_records > 0 || cut.episode_rows > 0)
+        std::printf("[train] cut the logs back to env step %lld: %d metrics.jsonl records and %d episodes.csv rows written after it\n",
+                    st.env_steps, cut.metrics_records, cut.episode_rows);
+    }
   } else {
     st.next_eval = o.eval_every > 0 ? o.eval_every : o.steps;
     st.next_checkpoint = o.checkpoint_every;

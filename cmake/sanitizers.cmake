@@ -1,6 +1,6 @@
 # Sanitizer and fuzzing builds (docs/safety.md). Each wants a build folder of its own:
 #   cmake -S . -B build-asan -DLIDARAD_SANITIZE=ON              (gcc or clang: the unit tests)
-#   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DLIDARAD_FUZZ=ON -DLIDARAD_BUILD_MODEL=OFF
+#   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DLIDARAD_FUZZ=ON   (harnesses; also the tests)
 option(LIDARAD_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LIDARAD_FUZZ "Build the libFuzzer harnesses under fuzz/ (clang only; implies LIDARAD_SANITIZE)" OFF)
 
@@ -17,4 +17,17 @@ if(LIDARAD_SANITIZE)
   # undefined behaviour aborts (a finding, not a log line); frame pointers for readable stacks
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
+  # The Python module is loaded by an uninstrumented interpreter, which gets the ASan runtime by
+  # LD_PRELOAD (python/CMakeLists.txt). gcc links that shared runtime into every program anyway;
+  # clang links a static copy by default, and a program with its own copy refuses to start under
+  # the preload (the Python tests run `lidarad`), so with clang every program takes the shared one.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libclang_rt.asan-x86_64.so
+                    OUTPUT_VARIABLE LIDARAD_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
+    get_filename_component(LIDARAD_ASAN_RUNTIME_DIR ${LIDARAD_ASAN_RUNTIME} DIRECTORY)
+    add_link_options(-shared-libasan -Wl,-rpath,${LIDARAD_ASAN_RUNTIME_DIR})
+  else()
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE LIDARAD_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
+  endif()
 endif()

@@ -19,7 +19,8 @@
 
 namespace lidarad::fuzz {
 
-/// Writes the input to <tmp>/lidarad_fuzz_<pid>/input<suffix> and returns that path.
+/// Writes the input to <tmp>/lidarad_fuzz_<pid>/input<suffix> and returns that path (`suffix` may
+/// name folders: ".ckpt/agent/ppo.pt").
 inline std::string write_input(const std::uint8_t* data, std::size_t size, const std::string& suffix) {
   static const std::filesystem::path dir = [] {
     const char* shm = "/dev/shm";
@@ -29,6 +30,7 @@ inline std::string write_input(const std::uint8_t* data, std::size_t size, const
     return d;
   }();
   const std::string path = (dir / ("input" + suffix)).string();
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());  // suffix may hold folders
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path;

@@ -3,10 +3,11 @@
 # repository's scenarios and nets, the real third-party files of ../shared/data (read in place,
 # never copied into the repository) and a ScenarioNet import of them; prints executions and
 # findings per harness. Needs a fuzz build (docs/safety.md):
-#   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DLIDARAD_FUZZ=ON -DLIDARAD_BUILD_MODEL=OFF \
-#         -DLIDARAD_BUILD_TESTS=OFF -DLIDARAD_BUILD_BENCH=OFF -DLIDARAD_BUILD_PYTHON=OFF
+#   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DLIDARAD_FUZZ=ON \
+#         -DLIDARAD_BUILD_BENCH=OFF -DLIDARAD_BUILD_PYTHON=OFF
 #   cmake --build build-fuzz -j2
-#   fuzz/run.sh [SECONDS] [HARNESS...]     (default 60 s, every harness; WORK=dir keeps corpora)
+#   fuzz/run.sh [SECONDS] [HARNESS...]     (default 60 s, every harness built; WORK=dir keeps corpora)
+# (-DLIDARAD_BUILD_MODEL=OFF builds the five harnesses that need no LibTorch, much faster)
 # A finding stops that harness and leaves its input as WORK/<harness>/crash-* (or leak-*,
 # timeout-*, oom-*); fuzz/regressions/
 # holds the ones fixed, replayed by the normal ctest (tests/safety/fuzz_regressions_test.cpp).
@@ -18,7 +19,11 @@ BUILD=${BUILD:-build-fuzz}
 WORK=${WORK:-/tmp/lidarad_fuzz}
 SHARED=${SHARED:-../shared/data}
 HARNESSES=("$@")
-[ ${#HARNESSES[@]} -gt 0 ] || HARNESSES=(fuzz_scenario_yaml fuzz_road_map fuzz_net_reader fuzz_track_log fuzz_block_string)
+if [ ${#HARNESSES[@]} -eq 0 ]; then
+  for h in fuzz_scenario_yaml fuzz_road_map fuzz_net_reader fuzz_track_log fuzz_block_string fuzz_agent_options fuzz_checkpoint; do
+    [ -x "$BUILD/fuzz/$h" ] && HARNESSES+=("$h")
+  done
+fi
 mkdir -p "$WORK"
 
 seed() {  # seed HARNESS FILE...
@@ -55,6 +60,19 @@ PY
 fi
 printf '{"dt":0.1,"num_steps":1,"sdc_id":"1","tracks":[{"id":"1","type":"VEHICLE","length":4.5,"width":2,"valid":[true],"x":[0],"y":[0],"heading":[0],"vx":[1],"vy":[0]}]}' \
   > "$WORK/fuzz_track_log/seeds/small.json"
+# agent option files: the first byte picks the agent (apps::agent_names(): sac ppo dreamerv3
+# r2dreamer lidar-ad ...), the rest is one of the recipe files
+mkdir -p "$WORK/fuzz_agent_options/seeds"
+agent_byte() { case "$1" in sac*) echo 0 ;; ppo*) echo 1 ;; dv3*|dreamerv3*) echo 2 ;; r2dreamer*) echo 3 ;; *) echo 4 ;; esac; }
+for f in configs/cpu/*.yaml configs/cpu/trials/*.yaml; do
+  b=$(agent_byte "$(basename "$f")")
+  { printf "\\$(printf '%03o' "$b")"; cat "$f"; } > "$WORK/fuzz_agent_options/seeds/$(basename "$f")"
+done
+# a checkpoint's ppo.pt, written by the harness itself (the agent it loads into)
+if [ -x "$BUILD/fuzz/fuzz_checkpoint" ]; then
+  mkdir -p "$WORK/fuzz_checkpoint/seeds"
+  LIDARAD_FUZZ_SEED_DIR="$WORK/fuzz_checkpoint/seeds" "$BUILD/fuzz/fuzz_checkpoint" -runs=0 > /dev/null 2>&1
+fi
 printf "%-20s %8s %12s %10s %s\n" harness seconds executions exec/s findings
 for h in "${HARNESSES[@]}"; do
   bin="$BUILD/fuzz/$h"

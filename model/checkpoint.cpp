@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -48,6 +49,29 @@ void load_archive(torch::serialize::InputArchive& archive, const std::string& pa
   } catch (const c10::Error& e) {
     throw std::runtime_error("checkpoint: cannot read " + path + " (corrupt or not a checkpoint): " +
                              e.what_without_backtrace());
+  }
+}
+
+void load_module_checked(torch::nn::Module& module, torch::serialize::InputArchive& archive, const std::string& what) {
+  struct Meta {
+    std::vector<int64_t> shape;
+    c10::ScalarType dtype;
+  };
+  std::vector<std::pair<std::string, Meta>> before;
+  for (const auto& p : module.named_parameters(true)) before.push_back({p.key(), {p.value().sizes().vec(), p.value().scalar_type()}});
+  for (const auto& b : module.named_buffers(true)) before.push_back({b.key(), {b.value().sizes().vec(), b.value().scalar_type()}});
+  module.load(archive);
+  std::map<std::string, torch::Tensor> after;
+  for (const auto& p : module.named_parameters(true)) after[p.key()] = p.value();
+  for (const auto& b : module.named_buffers(true)) after[b.key()] = b.value();
+  for (const auto& [name, meta] : before) {
+    const auto it = after.find(name);
+    if (it == after.end() || !it->second.defined() || it->second.sizes().vec() != meta.shape ||
+        it->second.scalar_type() != meta.dtype) {
+      throw std::runtime_error("checkpoint: " + what + ": tensor '" + name + "' has a different shape or type than this agent's (" +
+                               (it == after.end() || !it->second.defined() ? std::string("missing") : c10::str(it->second.sizes())) +
+                               ", expected " + c10::str(c10::IntArrayRef(meta.shape)) + ")");
+    }
   }
 }
 

@@ -22,6 +22,12 @@ void save_archive_atomically(torch::serialize::OutputArchive& archive, const std
 /// or unreadable.
 void load_archive(torch::serialize::InputArchive& archive, const std::string& path);
 
+/// module.load(archive), refusing (std::runtime_error naming `what` and the tensor) an archive
+/// whose parameters or buffers differ in shape or dtype from the module's own: LibTorch's load
+/// replaces each tensor with whatever the archive holds, so a foreign or crafted checkpoint would
+/// otherwise give a module of the wrong shape that fails (or computes nonsense) later.
+void load_module_checked(torch::nn::Module& module, torch::serialize::InputArchive& archive, const std::string& what);
+
 /// Stores a std::mt19937_64 state in `archive` under `key` (as its textual state).
 void write_rng(torch::serialize::OutputArchive& archive, const std::string& key, const std::mt19937_64& rng);
 

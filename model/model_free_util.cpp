@@ -6,6 +6,8 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 
+#include "model/checkpoint.h"
+
 namespace lidarad::model {
 
 MlpActivation parse_mlp_activation(const std::string& name) {
@@ -210,7 +212,7 @@ void read_module(torch::serialize::InputArchive& archive, const std::string& key
                  const torch::Device& device) {
   torch::serialize::InputArchive sub;
   if (!archive.try_read(key, sub)) throw std::runtime_error("checkpoint: missing module '" + key + "'");
-  module.load(sub);
+  load_module_checked(module, sub, "module '" + key + "'");
   module.to(device);
 }
 

@@ -686,8 +686,8 @@ void WorldModelAgent::load(const std::string& dir) {
     torch::serialize::InputArchive nets_a, slow_a;
     a.read("nets", nets_a);
     a.read("slow_critic", slow_a);
-    nets_->load(nets_a);
-    slow_critic_->load(slow_a);
+    load_module_checked(*nets_, nets_a, dir + "/agent.pt: nets");
+    load_module_checked(*slow_critic_, slow_a, dir + "/agent.pt: slow_critic");
     nets_->to(device_);
     slow_critic_->to(device_);
     optimizer_->load(a, "opt/");

@@ -202,6 +202,26 @@ void check_input_file(const std::string& path, const std::string& what) {
   }
 }
 
+void check_xml_input(const std::string& path, const std::string& what, const char* root) {
+  tinyxml2::XMLDocument doc;
+  const tinyxml2::XMLError e = doc.LoadFile(path.c_str());
+  if (e == tinyxml2::XML_ERROR_EMPTY_DOCUMENT) {
+    throw InputError(at_location(path, 0, "empty " + what + " file (expected XML with a <" + root + "> root)"));
+  }
+  if (e != tinyxml2::XML_SUCCESS) {
+    const char* detail = doc.ErrorStr();
+    throw InputError(at_location(path, doc.ErrorLineNum(),
+                                 "not a well-formed " + what + " file (truncated or not XML): " +
+                                     (detail != nullptr ? detail : tinyxml2::XMLDocument::ErrorIDToName(e))));
+  }
+  const tinyxml2::XMLElement* r = doc.RootElement();
+  if (r == nullptr || std::strcmp(r->Name(), root) != 0) {
+    throw InputError(at_location(path, r != nullptr ? r->GetLineNum() : 0,
+                                 "expected an " + what + " file with a <" + std::string(root) +
+                                     "> root element, got <" + (r != nullptr ? r->Name() : "") + ">"));
+  }
+}
+
 void check_common_options(const ImportOptions& o) {
   if (o.out_dir.empty()) throw InputError("ImportOptions.out_dir: expected an output folder");
   if (o.from_edge.empty() != o.to_edge.empty()) {

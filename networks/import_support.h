@@ -83,6 +83,12 @@ void check_name(const std::string& name);
 
 void check_input_file(const std::string& path, const std::string& what);
 
+/// Checks that `path` (a `what` file handed to netconvert: "OpenStreetMap", "OpenDRIVE") is
+/// well-formed XML whose root element is `root`, so that a truncated, empty or garbage file is the
+/// user's input error (InputError "file:line: ...", exit 2) before netconvert runs, not a
+/// netconvert failure (BackendError, exit 3).
+void check_xml_input(const std::string& path, const std::string& what, const char* root);
+
 void check_common_options(const ImportOptions& o);
 
 void make_out_dir(const std::string& dir);

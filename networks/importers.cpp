@@ -185,6 +185,8 @@ bool opendrive_left_hand(const std::string& xodr_text) {
 }  // namespace
 
 ImportResult import_osm(const std::string& osm_file, const ImportOptions& options) {
+  check_input_file(osm_file, "OpenStreetMap");
+  check_xml_input(osm_file, "OpenStreetMap", "osm");
   return import_with_netconvert(osm_file, "OpenStreetMap", options, [&](const fs::path& work) {
     // netconvert reads a comma-separated list of files: a name with a comma goes in as a copy
     std::string input = osm_file;
@@ -203,6 +205,8 @@ ImportResult import_osm(const std::string& osm_file, const ImportOptions& option
 }
 
 ImportResult import_opendrive(const std::string& xodr_file, const ImportOptions& options) {
+  check_input_file(xodr_file, "OpenDRIVE");
+  check_xml_input(xodr_file, "OpenDRIVE", "OpenDRIVE");
   return import_with_netconvert(xodr_file, "OpenDRIVE", options, [&](const fs::path& work) {
     // Coordinates are local: the file's <geoReference> is dropped (a copy without it is
     // converted), so the net carries no geo-projection.

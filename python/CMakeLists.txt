@@ -54,11 +54,16 @@ add_custom_target(lidarad_python ALL DEPENDS ${copied} lidarad_python_core)
 # process (one libsumo per process). LIDARAD_BIN lets them run `lidarad eval` to compare with.
 if(LIDARAD_BUILD_TESTS)
   file(GLOB LIDARAD_PYTHON_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/python/test_*.py)
+  set(python_test_env "SUMO_HOME=/usr/share/sumo;PYTHONPATH=${CMAKE_BINARY_DIR}/python;LIDARAD_BIN=$<TARGET_FILE:lidarad>;LIDARAD_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+  if(LIDARAD_SANITIZE)
+    # the interpreter is not instrumented: it gets the sanitizer runtime first (cmake/sanitizers.cmake);
+    # no leak report, since CPython keeps its objects at exit by design
+    string(APPEND python_test_env ";LD_PRELOAD=${LIDARAD_ASAN_RUNTIME};ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
   foreach(test ${LIDARAD_PYTHON_TESTS})
     get_filename_component(name ${test} NAME_WE)
     add_test(NAME python.${name} COMMAND ${Python_EXECUTABLE} -m unittest -v ${name}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
-    set_tests_properties(python.${name} PROPERTIES TIMEOUT 900 ENVIRONMENT
-      "SUMO_HOME=/usr/share/sumo;PYTHONPATH=${CMAKE_BINARY_DIR}/python;LIDARAD_BIN=$<TARGET_FILE:lidarad>;LIDARAD_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+    set_tests_properties(python.${name} PROPERTIES TIMEOUT 900 ENVIRONMENT "${python_test_env}")
   endforeach()
 endif()

@@ -107,5 +107,28 @@ TEST(Eval, RandomPolicyIsSeeded) {
   for (size_t i = 0; i < a.episodes.size(); ++i) EXPECT_EQ(a.episodes[i].reward, b.episodes[i].reward);
 }
 
+// a run folder whose config.yaml is malformed or lacks the agent: an InputError naming the file
+TEST(Eval, BadCheckpointConfigIsAnInputError) {
+  const std::string root = testing::temp_dir("eval-bad-config");
+  auto message = [](const EvalOptions& o) {
+    try {
+      run_eval(o);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no InputError");
+  };
+  auto o = options("");
+  o.checkpoint = root + "/run";
+  std::filesystem::create_directories(o.checkpoint + "/checkpoints/step_10");
+  std::ofstream(o.checkpoint + "/checkpoints/latest") << "step_10\n";
+  std::ofstream(o.checkpoint + "/config.yaml") << "train:\n  agent: [sac\n";
+  EXPECT_NE(message(o).find(o.checkpoint + "/config.yaml:3: malformed YAML"), std::string::npos) << message(o);
+  std::ofstream(o.checkpoint + "/config.yaml") << "train:\n  seed: 1\n";
+  EXPECT_NE(message(o).find(o.checkpoint + "/config.yaml: expected train.agent, train.seed and train.device"), std::string::npos)
+      << message(o);
+  std::filesystem::remove_all(root);
+}
+
 }  // namespace
 }  // namespace lidarad::apps

@@ -275,16 +275,20 @@ TEST_F(ImportersTest, OsmMissingAndBrokenFiles) {
   const std::string missing = (dir_ / "missing.osm").string();
   EXPECT_NE(error_message([&] { import_osm(missing, options_); }).find(missing),
             std::string::npos);
+  // a truncated file is the user's input error, named with its line, before netconvert runs
   const fs::path broken = dir_ / "broken.osm";
   std::ofstream(broken) << "<?xml version=\"1.0\"?>\n<osm version=\"0.6\">\n<node id=\"1\" lat=";
   try {
     import_osm(broken.string(), options_);
-    FAIL() << "expected lidarad::BackendError";
-  } catch (const BackendError& e) {
+    FAIL() << "expected lidarad::InputError";
+  } catch (const InputError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find("netconvert failed"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("Error:"), std::string::npos) << msg;  // netconvert's own message
+    EXPECT_NE(msg.find(broken.string() + ":3: not a well-formed OpenStreetMap file"), std::string::npos) << msg;
   }
+  const fs::path empty = dir_ / "empty.xodr";
+  std::ofstream(empty).flush();
+  EXPECT_NE(error_message([&] { import_opendrive(empty.string(), options_); }).find("empty OpenDRIVE file"),
+            std::string::npos);
 }
 
 TEST_F(ImportersTest, OpenDriveNewmarketImportsWithLocalCoordinates) {

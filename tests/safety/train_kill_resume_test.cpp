@@ -1,6 +1,7 @@
 // `lidarad train` killed with SIGKILL (no handler runs, no checkpoint is written at the kill) and
 // continued with --resume: each resume starts from the last complete checkpoint, and the run ends
-// at the step count it was given, with every checkpoint readable (docs/safety.md).
+// at the step count it was given, with every checkpoint readable and every log record written
+// once (docs/safety.md).
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -55,6 +56,17 @@ long long latest_step(const fs::path& dir) {
   }
 }
 
+/// The env step of the last complete train record of run `dir`'s metrics.jsonl (0 when none).
+long long last_train_record(const fs::path& dir) {
+  std::ifstream in(dir / "metrics.jsonl");
+  long long step = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    if (!j.is_discarded() && j.is_object() && j.value("type", "") == "train") step = j.value("env_step", 0LL);
+  }
+  return step;
+}
+
 int wait_exit(pid_t pid) {
   int status = 0;
   ::waitpid(pid, &status, 0);
@@ -80,16 +92,25 @@ TEST(TrainKill, SigkillThenResumeContinuesFromTheLastCheckpointToTheGivenStepCou
       "100", "--eval-every", "0", "--eval-episodes", "1", "--log-every", "100", "--out", run.string()};
   const std::vector<std::string> resume = {"train", "--resume", run.string()};
 
-  // kill twice, each time once the run has written a checkpoint past the one it resumed from
+  // kill twice, each time once the run has written a checkpoint past the one it resumed from and
+  // a train record after that checkpoint (checked with the process stopped, so the state the kill
+  // leaves is the one checked, whatever the timing): the resume must cut that record
   long long resumed_from = 0;
   for (int kill_no = 0; kill_no < 2; ++kill_no) {
     const pid_t pid = start(kill_no == 0 ? first : resume, log);
     const auto t0 = std::chrono::steady_clock::now();
-    while (latest_step(run) < resumed_from + 200) {
+    auto ready = [&] { return latest_step(run) >= resumed_from + 200 && last_train_record(run) > latest_step(run); };
+    for (;;) {
       int status = 0;
       ASSERT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "the run ended before it was killed; log " << log;
       ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(300)) << "no checkpoint; log " << log;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (ready()) {
+        ::kill(pid, SIGSTOP);
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the stop takes effect
+        if (ready()) break;
+        ::kill(pid, SIGCONT);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     ::kill(pid, SIGKILL);
     EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);
@@ -108,6 +129,22 @@ TEST(TrainKill, SigkillThenResumeContinuesFromTheLastCheckpointToTheGivenStepCou
   EXPECT_NE(final_part.find("resumed " + (run / "checkpoints").string() + "/step_"), std::string::npos) << final_part;
   EXPECT_NE(final_part.find("at env step " + std::to_string(resumed_from)), std::string::npos) << final_part;
   EXPECT_EQ(latest_step(run), kSteps);
+  // the logs hold each train record once: what a killed run wrote after its last checkpoint was
+  // cut when it resumed (records at 100, 200, ..., 1500 steps; the episode counter never goes back)
+  std::ifstream metrics(run / "metrics.jsonl");
+  std::vector<long long> train_steps;
+  long long last_episodes = 0;
+  for (std::string line; std::getline(metrics, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.at("type") != "train") continue;
+    train_steps.push_back(j.at("env_step").get<long long>());
+    EXPECT_GE(j.at("episodes").get<long long>(), last_episodes) << line;
+    last_episodes = j.at("episodes").get<long long>();
+  }
+  std::vector<long long> expected;
+  for (long long s = 100; s <= kSteps; s += 100) expected.push_back(s);
+  EXPECT_EQ(train_steps, expected);
+  EXPECT_NE(text.find("[train] cut the logs back to env step"), std::string::npos) << "log " << log;
   if (!::testing::Test::HasFailure()) fs::remove_all(dir);
 #endif
 }

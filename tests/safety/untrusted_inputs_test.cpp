@@ -202,6 +202,7 @@ TEST_F(UntrustedInputs, FailedImportsLeaveNothingBehind) {
   std::ofstream(dir_ / "truncated.osm") << osm.substr(0, osm.size() / 3);
   std::ofstream(dir_ / "empty.xodr").flush();
   std::ofstream(dir_ / "garbage.pkl") << "this is not a pickle";
+  std::ofstream(dir_ / "road.osm") << "<?xml version=\"1.0\"?>\n<OpenDRIVE>\n</OpenDRIVE>\n";
   struct Case {
     const char* kind;
     const char* file;
@@ -209,8 +210,9 @@ TEST_F(UntrustedInputs, FailedImportsLeaveNothingBehind) {
     const char* message;
   };
   const std::vector<Case> cases = {
-      {"osm", "truncated.osm", 3, "netconvert failed (exit status 1) on "},
-      {"opendrive", "empty.xodr", 3, "netconvert failed (exit status 1) on "},
+      {"osm", "truncated.osm", 2, "truncated.osm:"},  // file:line: not a well-formed ...
+      {"opendrive", "empty.xodr", 2, "empty OpenDRIVE file"},
+      {"osm", "road.osm", 2, "road.osm:2: expected an OpenStreetMap file with a <osm> root element, got <OpenDRIVE>"},
       {"scenarionet", "garbage.pkl", 2, "not a pickle of protocol 2 to 5"},
       {"osm", "missing.osm", 2, "missing.osm"},
   };
@@ -286,6 +288,48 @@ TEST_F(UntrustedInputs, NumericOptionsOutOfRangeAreRefusedBeforeAnythingRuns) {
   const ProgramRun help = lidarad("eval --help");
   EXPECT_NE(help.output.find("--episodes INT:INT>=1"), std::string::npos) << help.output;
   EXPECT_NE(help.output.find("--seed UINT:INT in [0 - 2147483647]"), std::string::npos) << help.output;
+}
+
+// A checkpoint damaged on disk (one flipped bit, a truncated file) is refused by `eval` and by
+// `train --resume` with exit 2 and the damaged file's name, before anything of it is loaded;
+// restored, it loads again.
+TEST_F(UntrustedInputs, DamagedCheckpointIsRefusedByEvalAndResume) {
+#ifndef LIDARAD_WITH_MODEL
+  GTEST_SKIP() << "built without the model library (LIDARAD_BUILD_MODEL=OFF): no lidarad train";
+#else
+  const fs::path scenario = dir_ / "short.yaml";
+  std::ofstream(scenario) << "name: short\nmap:\n  net: " << testing::net_path("straight")
+                          << "\nroute:\n  from: east\ntraffic:\n  density: 0.0\ntask:\n  horizon: 60\n";
+  const fs::path run = dir_ / "run";
+  ProgramRun r = lidarad("train --agent ppo --scenario " + quoted(scenario.string()) +
+                         " --steps 120 --checkpoint-every 60 --eval-every 0 --eval-episodes 1 --out " + quoted(run.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream latest(run / "checkpoints" / "latest");
+  std::string name;
+  ASSERT_TRUE(latest >> name);
+  const fs::path archive = run / "checkpoints" / name / "agent" / "ppo.pt";
+  const std::string good = read_file(archive);
+  ASSERT_GT(good.size(), 1000u);
+  const std::string eval = "eval --checkpoint " + quoted(run.string()) + " --scenario " + quoted(scenario.string()) + " --episodes 1";
+  const std::string resume = "train --resume " + quoted(run.string()) + " --steps 240";
+
+  std::string flipped = good;
+  flipped[good.size() / 2] = static_cast<char>(flipped[good.size() / 2] ^ 0x10);  // inside a tensor's bytes
+  std::ofstream(archive, std::ios::binary | std::ios::trunc) << flipped;
+  for (const std::string& cmd : {eval, resume}) {
+    r = lidarad(cmd);
+    EXPECT_EQ(r.exit_code, 2) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find(archive.string() + ": checkpoint file damaged: CRC-32"), std::string::npos) << r.output;
+  }
+  std::ofstream(archive, std::ios::binary | std::ios::trunc) << good.substr(0, good.size() - 100);
+  r = lidarad(eval);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("(truncated or overwritten)"), std::string::npos) << r.output;
+
+  std::ofstream(archive, std::ios::binary | std::ios::trunc) << good;
+  r = lidarad(eval);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+#endif
 }
 
 }  // namespace
