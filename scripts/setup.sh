@@ -11,7 +11,7 @@ PACKAGES=(
   sumo sumo-tools
   libode-dev libeigen3-dev libopencv-dev libtinyxml2-dev
   libtorch-dev libopenblas0-pthread libdnnl-dev
-  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev
+  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-pandas
   python-osmnx-doc bzip2  # real OSM test nets (tests/data/MANIFEST.md)
