@@ -160,7 +160,8 @@ EvalResult run_eval(const EvalOptions& o) {
   } else {
     throw InputError("unknown policy '" + o.policy + "': expected idm-mobil or random (or --checkpoint DIR for a trained agent)");
   }
-  auto provider = make_provider(spec);
+  if (o.map_cache < 0) throw InputError("--map-cache must be >= 0, got " + std::to_string(o.map_cache));
+  auto provider = make_provider(spec, o.map_cache);
   cosim::DrivingEnv env(provider, o.env);
   if (!o.out.empty() && std::filesystem::exists(std::filesystem::path(o.out) / "summary.json"))
     throw InputError(o.out + " already holds an evaluation (summary.json); choose another --out or remove it");

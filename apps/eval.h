@@ -12,6 +12,8 @@
 #include "cosim/driving_env.h"
 #include "cosim/episode_metrics.h"
 
+#include "apps/scenario_loader.h"
+
 namespace lidarad::apps {
 
 /// Everything `lidarad eval` takes.
@@ -22,6 +24,7 @@ struct EvalOptions {
   std::optional<uint64_t> seed;            ///< first episode seed (then +1 each); none = the scenario's eval seeds
   std::optional<double> density;           ///< overrides the scenario's traffic density
   cosim::EnvOptions env;                   ///< backend, GUI, LiDAR options
+  int map_cache = kDefaultMapCache;        ///< compiled procedural maps kept in memory (0 = none)
   std::string out;                         ///< run directory ("" = write nothing)
   std::string checkpoint;                  ///< trained agent checkpoint directory (learned policies)
   bool stochastic = false;                 ///< with a checkpoint: sample the exploring policy, not its mode (a diagnostic)

@@ -83,6 +83,10 @@ int main(int argc, char** argv) {
   auto* seed_opt = ev->add_option("--seed", eval_seed, "first episode seed (then +1); default: the scenario's evaluation seeds")
       ->check(CLI::Range(0LL, kMaxSeed));
   auto* density_opt = ev->add_option("--density", eval_density, "traffic density in [0, 1] (overrides the scenario)");
+  ev->add_option("--map-cache", eval.map_cache,
+                 "compiled procedural maps kept in memory (0 = none: flat memory when every episode has a new seed)")
+      ->check(integer_at_least(0))
+      ->capture_default_str();
   ev->add_option("--out", eval.out, "run directory for config.yaml, episodes.csv, summary.json (e.g. runs/NAME)");
   ev->add_option("--checkpoint", eval.checkpoint, "evaluate a trained agent: a run directory (latest checkpoint) or runs/NAME/checkpoints/step_N");
   ev->add_flag("--stochastic", eval.stochastic, "with --checkpoint: sample the exploring policy instead of its mode (diagnostic)");

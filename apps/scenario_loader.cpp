@@ -1,5 +1,7 @@
 #include "apps/scenario_loader.h"
 
+#include <algorithm>
+
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -45,7 +47,7 @@ networks::BlockGeneratorOptions generator_options(const cosim::MapSpec& m) {
   return o;
 }
 
-cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec) {
+cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec, int map_cache) {
   if (!spec.map.scenarionet.empty()) {
     // imported logs: each scenario of the file or folder is imported once (into the cache) and
     // compiled; the episode seed picks the scenario (seed mod count)
@@ -75,7 +77,8 @@ cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec) {
   if (!spec.map.blocks.empty()) networks::generate_map(spec.map.blocks, 0, options);
   const std::string cache = net_cache_dir();
   auto compiled = std::make_shared<std::map<uint64_t, std::shared_ptr<const cosim::Scenario>>>();
-  return [spec, options, cache, compiled](uint64_t seed) {
+  const std::size_t capacity = static_cast<std::size_t>(std::max(0, map_cache));
+  return [spec, options, cache, compiled, capacity](uint64_t seed) {
     auto it = compiled->find(seed);
     if (it != compiled->end()) return it->second;
     const auto map = spec.map.blocks.empty() ? networks::generate_map(spec.map.num_blocks, seed, options)
@@ -84,7 +87,8 @@ cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec) {
     cosim::ScenarioSpec per_seed = spec;
     if (per_seed.route_edges.empty() && per_seed.route_from.empty()) per_seed.route_edges = map.route_edges;
     auto scenario = cosim::Scenario::compile(per_seed, net.net_path, networks::block_traffic(map));
-    if (compiled->size() > 256) compiled->clear();  // bound the memory of long training runs
+    if (capacity == 0) return scenario;
+    if (compiled->size() >= capacity) compiled->clear();  // bound the memory of long runs
     (*compiled)[seed] = scenario;
     return scenario;
   };

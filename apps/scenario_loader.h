@@ -20,7 +20,13 @@ networks::BlockGeneratorOptions generator_options(const cosim::MapSpec& map);
 /// else ~/.cache/lidarad/nets.
 std::string net_cache_dir();
 
-/// A provider of compiled scenarios for `spec` (one net, or one generated net per seed).
-cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec);
+/// Compiled procedural maps a provider keeps in memory by default (about 0.14 MB each on `mixed`).
+inline constexpr int kDefaultMapCache = 256;
+
+/// A provider of compiled scenarios for `spec` (one net, or one generated net per seed). For a
+/// procedural map, the compiled scenarios of up to `map_cache` seeds are kept in memory (then all
+/// are dropped and the cache refills); 0 keeps none, so memory stays flat when every episode has
+/// a new seed (`lidarad eval --map-cache 0`).
+cosim::ScenarioProvider make_provider(const cosim::ScenarioSpec& spec, int map_cache = kDefaultMapCache);
 
 }  // namespace lidarad::apps

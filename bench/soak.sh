@@ -11,6 +11,8 @@
 #     metrics.jsonl: steps missing, steps logged twice, the episode counter never going back.
 #   bench/soak.sh [memory|kill|both]     (default both)
 #   OUT=dir (default runs/soak)  LIDARAD=path (default build/apps/lidarad)  SEED=n (kill moments)
+#   MAP_CACHE=n (default: eval's own, 256): compiled maps kept in memory; every soak episode is a
+#     new map, so with the cache the RSS rises while it fills (about 130k steps on mixed)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
@@ -39,7 +41,7 @@ memory_soak() {
   mkdir -p "$dir"
   episodes=$(( STEPS / 100 + 1 ))  # more than enough (episodes are longer); stopped at STEPS
   "$lidarad" eval --policy idm-mobil --scenario scenarios/mixed.yaml --seed 20000 --episodes "$episodes" \
-    --out "$dir/run" > "$dir/eval.log" 2>&1 &
+    ${MAP_CACHE:+--map-cache "$MAP_CACHE"} --out "$dir/run" > "$dir/eval.log" 2>&1 &
   local pid=$! first="" steps rss
   echo "seconds,env_steps,rss_kb" > "$dir/rss.csv"
   local t0=$SECONDS

@@ -52,5 +52,21 @@ TEST(ScenarioLoader, ProceduralMapsDifferPerSeedAndAreCompiledOnce) {
   EXPECT_EQ(provider(1).get(), a.get());
 }
 
+TEST(ScenarioLoader, MapCacheKeepsAtMostItsCapacityAndZeroKeepsNone) {
+  const auto spec = load_spec(testing::scenario_path("mixed"), std::nullopt);
+  auto none = make_provider(spec, 0);
+  const auto a = none(1);
+  const auto again = none(1);
+  EXPECT_NE(again.get(), a.get());  // compiled anew: nothing was kept
+  EXPECT_EQ(again->net_file, a->net_file);
+  auto two = make_provider(spec, 2);
+  const auto s1 = two(1);
+  const auto s2 = two(2);
+  EXPECT_EQ(two(1).get(), s1.get());
+  EXPECT_EQ(two(2).get(), s2.get());
+  (void)two(3);  // the cache is full: it is emptied, then holds seed 3
+  EXPECT_NE(two(1).get(), s1.get());
+}
+
 }  // namespace
 }  // namespace lidarad::apps
