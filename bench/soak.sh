@@ -6,7 +6,8 @@
 #     and printed at the first sample past 10^4 steps and at the end, with the growth between.
 #  2. TRAIN_STEPS (default 50,000) of SAC training on scenarios/straight_net.yaml with a checkpoint
 #     every CHECKPOINT_EVERY steps, killed with SIGKILL KILLS times (default 5) at random moments
-#     (uniform in [KILL_MIN, KILL_MAX] s after each start) and resumed with --resume each time; at
+#     (uniform in [KILL_MIN, KILL_MAX] s after each start, default 5-25 s: SAC runs ~400 steps/s here,
+#     so a checkpoint comes every ~5 s) and resumed with --resume each time; at
 #     the end, the step count and episodes of the last checkpoint, and the train records of
 #     metrics.jsonl: steps missing, steps logged twice, the episode counter never going back.
 #   bench/soak.sh [memory|kill|both]     (default both)
@@ -24,8 +25,8 @@ SAMPLE=${SAMPLE:-5}
 TRAIN_STEPS=${TRAIN_STEPS:-50000}
 CHECKPOINT_EVERY=${CHECKPOINT_EVERY:-2000}
 KILLS=${KILLS:-5}
-KILL_MIN=${KILL_MIN:-20}
-KILL_MAX=${KILL_MAX:-120}
+KILL_MIN=${KILL_MIN:-5}
+KILL_MAX=${KILL_MAX:-25}
 RANDOM=${SEED:-14}
 mkdir -p "$out"
 
