@@ -20,8 +20,11 @@ networks::BlockGeneratorOptions generator_options(const cosim::MapSpec& map);
 /// else ~/.cache/lidarad/nets.
 std::string net_cache_dir();
 
-/// Compiled procedural maps a provider keeps in memory by default (about 0.14 MB each on `mixed`).
-inline constexpr int kDefaultMapCache = 256;
+/// Compiled procedural maps a provider keeps in memory by default (about 0.14 MB each on `mixed`):
+/// enough for the 20 evaluation seeds a training run evaluates again and again. A miss costs a map
+/// generation and a net parse (the net itself is cached on disk): the 10^6-step soak without a
+/// cache made 2,326 of them, episodes included, in 197 s (docs/safety.md, "Soak").
+inline constexpr int kDefaultMapCache = 32;
 
 /// A provider of compiled scenarios for `spec` (one net, or one generated net per seed). For a
 /// procedural map, the compiled scenarios of up to `map_cache` seeds are kept in memory (then all

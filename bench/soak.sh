@@ -12,7 +12,7 @@
 #     metrics.jsonl: steps missing, steps logged twice, the episode counter never going back.
 #   bench/soak.sh [memory|kill|both]     (default both)
 #   OUT=dir (default runs/soak)  LIDARAD=path (default build/apps/lidarad)  SEED=n (kill moments)
-#   MAP_CACHE=n (default: eval's own, 256): compiled maps kept in memory; every soak episode is a
+#   MAP_CACHE=n (default: eval's own, 32): compiled maps kept in memory; every soak episode is a
 #     new map, so with the cache the RSS rises while it fills (about 130k steps on mixed)
 set -euo pipefail
 cd "$(dirname "$0")/.."

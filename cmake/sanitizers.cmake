@@ -31,3 +31,11 @@ if(LIDARAD_SANITIZE)
                     OUTPUT_VARIABLE LIDARAD_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
   endif()
 endif()
+
+# Per-test time limit of ctest (seconds): the learning tests (a world model trained for minutes)
+# run several times slower instrumented (docs/safety.md, "Sanitizer build").
+if(LIDARAD_SANITIZE)
+  set(LIDARAD_TEST_TIMEOUT 3600)
+else()
+  set(LIDARAD_TEST_TIMEOUT 900)
+endif()

@@ -64,6 +64,6 @@ if(LIDARAD_BUILD_TESTS)
     get_filename_component(name ${test} NAME_WE)
     add_test(NAME python.${name} COMMAND ${Python_EXECUTABLE} -m unittest -v ${name}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
-    set_tests_properties(python.${name} PROPERTIES TIMEOUT 900 ENVIRONMENT "${python_test_env}")
+    set_tests_properties(python.${name} PROPERTIES TIMEOUT ${LIDARAD_TEST_TIMEOUT} ENVIRONMENT "${python_test_env}")
   endforeach()
 endif()

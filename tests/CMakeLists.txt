@@ -13,7 +13,7 @@ function(lidarad_test_suite name glob)
   target_compile_definitions(${name} PRIVATE LIDARAD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
   # every test runs in its own process (one libsumo per process), with SUMO's data found
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120
-    PROPERTIES TIMEOUT 900 ENVIRONMENT "SUMO_HOME=/usr/share/sumo")
+    PROPERTIES TIMEOUT ${LIDARAD_TEST_TIMEOUT} ENVIRONMENT "SUMO_HOME=/usr/share/sumo")
 endfunction()
 
 lidarad_test_suite(core_tests ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cpp lidarad_core yaml-cpp)
