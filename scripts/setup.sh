@@ -16,6 +16,7 @@ PACKAGES=(
   python3 python3-numpy python3-matplotlib python3-pandas
   python-osmnx-doc bzip2  # real OSM test nets (tests/data/MANIFEST.md)
   python3-dev pybind11-dev python3-pybind11
+  python3-yaml openmpi-bin  # the experiment layer (analysis/): experiment files, mpirun
 )
 
 missing=()

@@ -29,6 +29,18 @@ if(LIDARAD_BUILD_MODEL)
   target_compile_definitions(apps_tests PRIVATE LIDARAD_BIN="$<TARGET_FILE:lidarad>")
   add_dependencies(apps_tests lidarad)
 endif()
+# the experiment layer (analysis/, Debian's python3): one ctest entry per file, running real
+# `lidarad train` / `eval` through the runner
+if(LIDARAD_BUILD_MODEL)
+  file(GLOB LIDARAD_ANALYSIS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/analysis/test_*.py)
+  foreach(test ${LIDARAD_ANALYSIS_TESTS})
+    get_filename_component(name ${test} NAME_WE)
+    add_test(NAME analysis.${name} COMMAND /usr/bin/python3 -m unittest -v ${name}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/analysis)
+    set_tests_properties(analysis.${name} PROPERTIES TIMEOUT ${LIDARAD_TEST_TIMEOUT} ENVIRONMENT
+      "SUMO_HOME=/usr/share/sumo;LIDARAD_BIN=$<TARGET_FILE:lidarad>;LIDARAD_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()
 # untrusted inputs given to the built program (docs/safety.md)
 lidarad_test_suite(safety_tests ${CMAKE_CURRENT_SOURCE_DIR}/safety/*_test.cpp lidarad_cosim lidarad_networks)
 target_compile_definitions(safety_tests PRIVATE LIDARAD_BIN="$<TARGET_FILE:lidarad>")
