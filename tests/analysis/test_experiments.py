@@ -17,7 +17,7 @@ SOURCE_DIR = Path(os.environ.get("LIDARAD_SOURCE_DIR", Path(__file__).resolve().
 sys.path.insert(0, str(SOURCE_DIR))
 LIDARAD_BIN = os.environ.get("LIDARAD_BIN", str(SOURCE_DIR / "build" / "apps" / "lidarad"))
 
-from analysis import experiment, tables  # noqa: E402
+from analysis import experiment, figures, tables  # noqa: E402
 
 TINY = """name: tiny
 methods: [idm-mobil, ppo]
@@ -117,6 +117,23 @@ class TinyExperiment(unittest.TestCase):
         self.assertIn(r"\cmidrule(lr){3-5}", tex)
         self.assertIn(r"\toprule", tex)
 
+    def check_figures(self, out_root):
+        import matplotlib.image
+        e = experiment.load(self.file)
+        dest = self.dir / "figures"
+        written = figures.make_all(e, e.budget(None), out_root, dest)
+        self.assertEqual(sorted(p.name for p in written if p.suffix == ".png"), ["curves_straight.png", "density.png"])
+        for name, texts in [("curves_straight", ["env steps", "evaluation return", "success rate (%)", "ppo (2 seeds)"]),
+                            ("density", ["straight 0", "straight 0.1", "idm-mobil", "ppo", "SR (%)"])]:
+            png = matplotlib.image.imread(dest / f"{name}.png")
+            self.assertEqual(png.ndim, 3)
+            self.assertGreater(png.shape[1], 300)
+            self.assertGreater(float(png.std()), 0.01)  # not blank
+            svg = (dest / f"{name}.svg").read_text()
+            for text in texts:
+                self.assertIn(f">{text}<", svg.replace("&gt;", ">"), f"{name}: no text '{text}'")
+            self.assertTrue((dest / f"{name}.pdf").read_bytes().startswith(b"%PDF"))
+
     def test_local_pool_killed_halfway_resumes_and_tables_cite_their_runs(self):
         out = self.dir / "runs"
         args = [str(self.file), "--out", str(out), "--lidarad", LIDARAD_BIN, "--jobs", "1"]
@@ -148,6 +165,7 @@ class TinyExperiment(unittest.TestCase):
         p = subprocess.run([sys.executable, "-m", "analysis.tables", str(self.file), "--out-root", str(out)],
                            cwd=SOURCE_DIR, capture_output=True, text=True)
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        self.check_figures(out)
         manifest = json.loads((out / "tiny" / "tiny" / "manifest.json").read_text())
         self.assertEqual(manifest["rows"][0]["cells"][0]["runs"][0],
                          str(out / "tiny/tiny/straight/idm-mobil_s1/test_d0"))
