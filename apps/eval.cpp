@@ -1,6 +1,7 @@
 #include "apps/eval.h"
 
 #include <chrono>
+#include <memory>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #ifdef LIDARAD_WITH_MODEL
 #include "apps/agent_policy.h"
 #endif
+#include "apps/bev_video.h"
 #include "apps/run_dir.h"
 #include "apps/scenario_loader.h"
 #include "core/error.h"
@@ -205,6 +207,24 @@ EvalResult run_eval(const EvalOptions& o) {
     on_step = [&episode_rows, &obs_rows, rows = trace.is_open()](const EvalStep& s) {
       if (rows) episode_rows += trace_csv_row(s);
       obs_rows += trace_obs_csv_row(s.seed, s.result->info.step, s.result->obs);
+    };
+  }
+  // the bird's-eye video: a frame after each reset and after each step
+  std::unique_ptr<BevVideo> video;
+  if (!o.video.empty()) {
+    BevOptions bev;
+    bev.size_px = o.video_size;
+    video = std::make_unique<BevVideo>(o.video, bev);
+    double episode_return = 0.0;
+    on_reset = [&env, &video, &episode_return, inner = on_reset](uint64_t seed, const std::vector<float>& obs) {
+      if (inner) inner(seed, obs);
+      episode_return = 0.0;
+      video->add_frame(env, seed, 0, obs, 0.0, 0.0);
+    };
+    on_step = [&env, &video, &episode_return, inner = on_step](const EvalStep& s) {
+      if (inner) inner(s);
+      episode_return += s.result->reward;
+      video->add_frame(env, s.seed, s.result->info.step, s.result->obs, s.result->reward, episode_return);
     };
   }
   const auto t0 = std::chrono::steady_clock::now();

@@ -33,6 +33,10 @@ struct EvalOptions {
   /// executed [acc, steer], reward, route completion, lane, termination, then the ego and
   /// navigation observation entries obs[0..18] (docs/task.md). Appended as the episodes finish.
   std::string trace;
+  /// Bird's-eye-view MP4 ("" = none; apps/bev_video.h): one frame after each reset and each step,
+  /// all episodes in one file, at 10 frames per second (real time), `video_size` px square.
+  std::string video;
+  int video_size = 720;
   /// Per-step observation CSV ("" = none): seed, step (0 = the reset observation), then all of
   /// obs[0..258] with 9 significant digits, which gives back each float32 exactly. For bit-exact
   /// comparisons (the Python binding's tests); appended as the episodes finish.

@@ -25,6 +25,9 @@ if(LIDARAD_BUILD_MODEL)
     target_precompile_headers(model_tests PRIVATE <torch/torch.h>)
   endif()
   lidarad_test_suite(apps_tests ${CMAKE_CURRENT_SOURCE_DIR}/apps/*_test.cpp lidarad_app_lib)
+  # bev_video_test.cpp decodes the video it made
+  target_include_directories(apps_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(apps_tests PRIVATE ${OpenCV_LIBS})
   # import_cli_test.cpp runs the built program
   target_compile_definitions(apps_tests PRIVATE LIDARAD_BIN="$<TARGET_FILE:lidarad>")
   add_dependencies(apps_tests lidarad)
