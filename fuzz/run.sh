@@ -25,6 +25,9 @@ if [ ${#HARNESSES[@]} -eq 0 ]; then
   done
 fi
 mkdir -p "$WORK"
+# with clang the build links the shared ASan runtime (cmake/sanitizers.cmake), which libFuzzer's
+# link puts after libstdc++: the order check would refuse to start; the runtime still comes first
+export ASAN_OPTIONS=${ASAN_OPTIONS:-verify_asan_link_order=0}
 
 seed() {  # seed HARNESS FILE...
   local dir="$WORK/$1/seeds"
@@ -71,7 +74,8 @@ done
 # a checkpoint's ppo.pt, written by the harness itself (the agent it loads into)
 if [ -x "$BUILD/fuzz/fuzz_checkpoint" ]; then
   mkdir -p "$WORK/fuzz_checkpoint/seeds"
-  LIDARAD_FUZZ_SEED_DIR="$WORK/fuzz_checkpoint/seeds" "$BUILD/fuzz/fuzz_checkpoint" -runs=0 > /dev/null 2>&1
+  LIDARAD_FUZZ_SEED_DIR="$WORK/fuzz_checkpoint/seeds" "$BUILD/fuzz/fuzz_checkpoint" -runs=0 > "$WORK/fuzz_checkpoint/seed.log" 2>&1 ||
+    { echo "fuzz/run.sh: writing the checkpoint seed failed (see $WORK/fuzz_checkpoint/seed.log)" >&2; exit 1; }
 fi
 printf "%-20s %8s %12s %10s %s\n" harness seconds executions exec/s findings
 for h in "${HARNESSES[@]}"; do
