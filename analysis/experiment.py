@@ -24,6 +24,7 @@ ExperimentError that names the file, the line and the key, before anything runs)
 Paths in the file are relative to the repository root.
 """
 import re
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Dict, List, Optional
@@ -266,3 +267,14 @@ def load(path) -> Experiment:
     return Experiment(file=path, name=name, description=description, methods=methods, scenarios=scenarios,
                       train_density=train_density, test_densities=test_densities, seeds=seeds, budgets=budgets,
                       default_budget=default_budget, table=table)
+
+
+def load_for_command(path, budget_name):
+    """(experiment, budget) for the analysis commands, or None once the error is printed (they
+    then exit 2 with nothing started)."""
+    try:
+        e = load(path)
+        return e, e.budget(budget_name)
+    except ExperimentError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return None

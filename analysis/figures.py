@@ -163,12 +163,10 @@ def main(argv=None) -> int:
     ap.add_argument("--out-root", default=str(REPO / "runs" / "experiments"))
     ap.add_argument("--dest", help="folder for the figures (default: the experiment's run folder /figures)")
     a = ap.parse_args(argv)
-    try:
-        e = exp_mod.load(a.experiment)
-        budget = e.budget(a.budget)
-    except exp_mod.ExperimentError as err:
-        print(f"error: {err}", file=sys.stderr)
+    loaded = exp_mod.load_for_command(a.experiment, a.budget)
+    if loaded is None:
         return 2
+    e, budget = loaded
     dest = Path(a.dest) if a.dest else Path(a.out_root) / e.name / budget.name / "figures"
     for p in make_all(e, budget, Path(a.out_root), dest):
         print(f"analysis.figures: wrote {p}")

@@ -218,12 +218,10 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.jobs < 1:
         ap.error(f"--jobs must be >= 1, got {a.jobs}")
-    try:
-        e = exp_mod.load(a.experiment)
-        budget = e.budget(a.budget)
-    except exp_mod.ExperimentError as err:
-        print(f"error: {err}", file=sys.stderr)
+    loaded = exp_mod.load_for_command(a.experiment, a.budget)
+    if loaded is None:
         return 2
+    e, budget = loaded
     if not a.dry_run and not os.access(a.lidarad, os.X_OK):
         print(f"error: {a.lidarad}: the lidarad program is not there (build it, or give --lidarad)", file=sys.stderr)
         return 2

@@ -151,12 +151,10 @@ def main(argv=None) -> int:
     ap.add_argument("--out-root", default=str(REPO / "runs" / "experiments"), help="root of the run folders (as analysis.run --out)")
     ap.add_argument("--dest", help="folder for table.md, table.tex, manifest.json (default: the experiment's run folder)")
     a = ap.parse_args(argv)
-    try:
-        e = exp_mod.load(a.experiment)
-        budget = e.budget(a.budget)
-    except exp_mod.ExperimentError as err:
-        print(f"error: {err}", file=sys.stderr)
+    loaded = exp_mod.load_for_command(a.experiment, a.budget)
+    if loaded is None:
         return 2
+    e, budget = loaded
     t = build(e, budget, Path(a.out_root))
     dest = Path(a.dest) if a.dest else Path(a.out_root) / e.name / budget.name
     dest.mkdir(parents=True, exist_ok=True)
