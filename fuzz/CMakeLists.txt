@@ -13,6 +13,7 @@ lidarad_fuzzer(fuzz_road_map lidarad_cosim)
 lidarad_fuzzer(fuzz_net_reader lidarad_networks)
 lidarad_fuzzer(fuzz_track_log lidarad_core)
 lidarad_fuzzer(fuzz_block_string lidarad_networks)
+lidarad_fuzzer(fuzz_scenarionet_dump lidarad_networks)
 if(LIDARAD_BUILD_MODEL)
   # agent option YAML and checkpoints are read by the LibTorch model library
   lidarad_fuzzer(fuzz_agent_options lidarad_app_lib)

@@ -271,4 +271,27 @@ std::string yaml_edge_list(const std::vector<std::string>& ids);
 
 void fill_net_counts(const Net& net, ImportResult& r);
 
+// ---------------------------------------------------------------------------------------------
+// The ScenarioNet importer's C++ side (networks/scenarionet_import.cpp), apart so that the
+// reader's output can be fuzzed without netconvert (fuzz/fuzz_scenarionet_dump.cpp).
+
+/// Checks the reader's dump (networks/scenarionet_reader.py `dump`) for every key and type the
+/// importer reads: finite numbers, a track's arrays of one length. A dump that fails is the
+/// reader's fault, so a BackendError naming `input` and the JSON path.
+void check_reader_dump(const Json& d, const std::string& input);
+
+/// The SDC's travelled distance over its valid frames, m (0 without the track).
+double sdc_moving_distance(const Json& d);
+
+/// The plain-XML net of a checked dump: each lane with a centre line (>= 2 points, >= 0.5 m) a
+/// one-lane edge, joined where the log's topology (or, without it, the geometry) links lanes.
+struct ScenarioNetPlainNet {
+  std::string nodes;        ///< <nodes> file
+  std::string edges;        ///< <edges> file
+  std::string connections;  ///< <connections> file
+};
+/// Throws InputError naming `file` when no drivable lane is left; adds notes to *notes.
+ScenarioNetPlainNet scenarionet_plain_net(const Json& d, const ImportOptions& o, const std::string& file,
+                                          std::vector<std::string>* notes);
+
 }  // namespace lidarad::networks::detail

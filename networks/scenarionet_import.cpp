@@ -180,7 +180,9 @@ Route sdc_route(const Net& net, const std::vector<SdcPose>& poses,
 
 /// ScenarioNet's moving distance of the SDC: the summed steps between its consecutive valid
 /// logged positions, m (the reader's JSON `d`).
-double sdc_moving_distance(const Json& d) {
+}  // namespace
+
+double detail::sdc_moving_distance(const Json& d) {
   const std::string sdc_id = d.at("sdc_id").get<std::string>();
   for (const Json& t : d.at("tracks")) {
     if (t.at("id").get<std::string>() != sdc_id) continue;
@@ -202,40 +204,75 @@ double sdc_moving_distance(const Json& d) {
   return 0.0;
 }
 
-ImportResult import_one_scenario(const std::string& file, const std::string& name,
-                                 const ImportOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  check_input_file(file, "ScenarioNet scenario");
-  check_name(name);
-  OutputFolder out(o);
-  WorkDir work(o, name);
-  const fs::path dump = work.path() / "scenario.json";
-  Json d;
-  try {
-    d = run_reader({"dump", file, dump.string(), "--default-lane-width",
-                    fmt(o.default_lane_width_m, 3)},
-                   o, dump, work.path() / "reader.log", file);
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    throw InputError(msg.rfind(file, 0) == 0 ? msg : at_location(file, 0, msg));
+void detail::check_reader_dump(const Json& d, const std::string& input) {
+  // every key and type the importer reads below; numbers finite, arrays of a track of one length
+  auto bad = [&input](const std::string& where, const std::string& what) {
+    return BackendError("scenarionet_reader.py wrote a dump the importer cannot use for " + input + ": " + where +
+                        ": expected " + what);
+  };
+  auto number = [&](const Json& v, const std::string& where) {
+    if (!v.is_number() || !std::isfinite(v.get<double>())) throw bad(where, "a finite number");
+  };
+  auto numbers = [&](const Json& obj, const char* key, const std::string& where) -> std::size_t {
+    if (!obj.contains(key) || !obj[key].is_array()) throw bad(where + "." + key, "an array of numbers");
+    for (std::size_t i = 0; i < obj[key].size(); ++i) number(obj[key][i], where + "." + key + "[" + std::to_string(i) + "]");
+    return obj[key].size();
+  };
+  auto string = [&](const Json& obj, const char* key, const std::string& where) {
+    if (!obj.contains(key) || !obj[key].is_string()) throw bad(where + "." + key, "a string");
+  };
+  auto strings = [&](const Json& obj, const char* key, const std::string& where) {
+    if (!obj.contains(key) || !obj[key].is_array()) throw bad(where + "." + key, "an array of strings");
+    for (const Json& v : obj[key])
+      if (!v.is_string()) throw bad(where + "." + key, "an array of strings");
+  };
+  if (!d.is_object()) throw bad("the dump", "a JSON object");
+  for (const char* key : {"sdc_id", "dataset", "id", "traffic_side"}) string(d, key, "dump");
+  if (!d.contains("dt")) throw bad("dump.dt", "a finite number");
+  number(d["dt"], "dump.dt");
+  if (!d.contains("num_steps") || !d["num_steps"].is_number_integer() || d["num_steps"].get<long long>() < 0 ||
+      d["num_steps"].get<long long>() > std::numeric_limits<int>::max())
+    throw bad("dump.num_steps", "an integer >= 0");
+  if (!d.contains("has_lane_topology") || !d["has_lane_topology"].is_boolean())
+    throw bad("dump.has_lane_topology", "true or false");
+  if (!d.contains("traffic_side_votes") || !d["traffic_side_votes"].is_object()) throw bad("dump.traffic_side_votes", "an object");
+  for (const char* key : {"right", "left"}) {
+    const Json& v = d["traffic_side_votes"];
+    if (!v.contains(key) || !v[key].is_number_integer() || std::llabs(v[key].get<long long>()) > 1000000000LL)
+      throw bad(std::string("dump.traffic_side_votes.") + key, "an integer");
   }
-
-  ImportResult r;
-  r.name = name;
-  r.net_file = (fs::path(o.out_dir) / (name + ".net.xml")).string();
-  r.scenario_file = (fs::path(o.out_dir) / (name + ".yaml")).string();
-  r.tracks_file = (fs::path(o.out_dir) / (name + ".tracks.json")).string();
-  r.sdc_moving_dist_m = sdc_moving_distance(d);
-  if (r.sdc_moving_dist_m < o.min_sdc_moving_dist_m) {
-    throw InputError(at_location(
-        file, 0,
-        "the SDC (track '" + d.at("sdc_id").get<std::string>() + "') moves only " +
-            fmt(r.sdc_moving_dist_m, 2) + " m over its valid frames, less than " +
-            fmt(o.min_sdc_moving_dist_m, 1) +
-            " m (ScenarioNet's sdc_moving_dist filter): there is no route to drive. "
-            "ImportOptions.min_sdc_moving_dist_m = 0 imports it anyway"));
+  if (!d.contains("lanes") || !d["lanes"].is_array()) throw bad("dump.lanes", "an array of lanes");
+  for (std::size_t i = 0; i < d["lanes"].size(); ++i) {
+    const Json& l = d["lanes"][i];
+    const std::string where = "dump.lanes[" + std::to_string(i) + "]";
+    if (!l.is_object()) throw bad(where, "an object");
+    string(l, "id", where);
+    if (numbers(l, "x", where) != numbers(l, "y", where)) throw bad(where, "x and y of one length");
+    if (!l.contains("width")) throw bad(where + ".width", "a finite number");
+    number(l["width"], where + ".width");
+    if (!(l["width"].get<double>() > 0.0)) throw bad(where + ".width", "a width > 0 m");
+    if (!l.contains("speed_limit")) throw bad(where + ".speed_limit", "a number or null");
+    if (!l["speed_limit"].is_null()) number(l["speed_limit"], where + ".speed_limit");
+    strings(l, "entry", where);
+    strings(l, "exit", where);
   }
+  if (!d.contains("tracks") || !d["tracks"].is_array()) throw bad("dump.tracks", "an array of tracks");
+  for (std::size_t i = 0; i < d["tracks"].size(); ++i) {
+    const Json& t = d["tracks"][i];
+    const std::string where = "dump.tracks[" + std::to_string(i) + "]";
+    if (!t.is_object()) throw bad(where, "an object");
+    string(t, "id", where);
+    if (!t.contains("valid") || !t["valid"].is_array()) throw bad(where + ".valid", "an array of true/false");
+    for (const Json& v : t["valid"])
+      if (!v.is_boolean()) throw bad(where + ".valid", "an array of true/false");
+    const std::size_t n = t["valid"].size();
+    for (const char* key : {"x", "y", "heading", "vx", "vy"})
+      if (numbers(t, key, where) != n) throw bad(where + "." + key, "as many entries as valid");
+  }
+}
 
+detail::ScenarioNetPlainNet detail::scenarionet_plain_net(const Json& d, const ImportOptions& o, const std::string& file,
+                                                          std::vector<std::string>* notes) {
   // Lanes: centre lines with at least two distinct points and 0.5 m length.
   std::vector<LogLane> lanes;
   std::unordered_map<std::string, int> lane_index;
@@ -267,7 +304,7 @@ ImportResult import_one_scenario(const std::string& file, const std::string& nam
     lanes.push_back(std::move(lane));
   }
   if (dropped > 0) {
-    r.notes.push_back(std::to_string(dropped) + " lane(s) dropped: centre line shorter than 0.5 m "
+    notes->push_back(std::to_string(dropped) + " lane(s) dropped: centre line shorter than 0.5 m "
                       "or with fewer than two points");
   }
   if (lanes.empty()) {
@@ -305,7 +342,7 @@ ImportResult import_one_scenario(const std::string& file, const std::string& nam
         }
       }
     }
-    r.notes.push_back("the log has no lane topology (entry/exit lanes): lanes connected where an "
+    notes->push_back("the log has no lane topology (entry/exit lanes): lanes connected where an "
                       "end lies within 1.5 m of a start with a heading change <= 45 deg");
   }
 
@@ -367,7 +404,7 @@ ImportResult import_one_scenario(const std::string& file, const std::string& nam
   }
   edges_xml << "</edges>\n";
   if (loops > 0) {
-    r.notes.push_back(std::to_string(loops) + " lane(s) dropped: start and end joined into one "
+    notes->push_back(std::to_string(loops) + " lane(s) dropped: start and end joined into one "
                       "node by the topology (a loop)");
   }
   cons_xml << "<connections>\n";
@@ -383,12 +420,53 @@ ImportResult import_one_scenario(const std::string& file, const std::string& nam
     if (kept[a] && !has_out[a]) cons_xml << "  <connection from=\"" << lanes[a].edge_id << "\"/>\n";
   }
   cons_xml << "</connections>\n";
+  return {nodes_xml.str(), edges_xml.str(), cons_xml.str()};
+}
+
+namespace {
+
+ImportResult import_one_scenario(const std::string& file, const std::string& name,
+                                 const ImportOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  check_input_file(file, "ScenarioNet scenario");
+  check_name(name);
+  OutputFolder out(o);
+  WorkDir work(o, name);
+  const fs::path dump = work.path() / "scenario.json";
+  Json d;
+  try {
+    d = run_reader({"dump", file, dump.string(), "--default-lane-width",
+                    fmt(o.default_lane_width_m, 3)},
+                   o, dump, work.path() / "reader.log", file);
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    throw InputError(msg.rfind(file, 0) == 0 ? msg : at_location(file, 0, msg));
+  }
+
+  check_reader_dump(d, file);
+  ImportResult r;
+  r.name = name;
+  r.net_file = (fs::path(o.out_dir) / (name + ".net.xml")).string();
+  r.scenario_file = (fs::path(o.out_dir) / (name + ".yaml")).string();
+  r.tracks_file = (fs::path(o.out_dir) / (name + ".tracks.json")).string();
+  r.sdc_moving_dist_m = sdc_moving_distance(d);
+  if (r.sdc_moving_dist_m < o.min_sdc_moving_dist_m) {
+    throw InputError(at_location(
+        file, 0,
+        "the SDC (track '" + d.at("sdc_id").get<std::string>() + "') moves only " +
+            fmt(r.sdc_moving_dist_m, 2) + " m over its valid frames, less than " +
+            fmt(o.min_sdc_moving_dist_m, 1) +
+            " m (ScenarioNet's sdc_moving_dist filter): there is no route to drive. "
+            "ImportOptions.min_sdc_moving_dist_m = 0 imports it anyway"));
+  }
+
+  const ScenarioNetPlainNet plain = scenarionet_plain_net(d, o, file, &r.notes);
   const fs::path nod = work.path() / "net.nod.xml";
   const fs::path edg = work.path() / "net.edg.xml";
   const fs::path con = work.path() / "net.con.xml";
-  write_text(nod, nodes_xml.str());
-  write_text(edg, edges_xml.str());
-  write_text(con, cons_xml.str());
+  write_text(nod, plain.nodes);
+  write_text(edg, plain.edges);
+  write_text(con, plain.connections);
 
   bool lefthand = o.traffic_side == TrafficSide::kLeft;
   if (o.traffic_side == TrafficSide::kAuto) {
