@@ -42,7 +42,9 @@ WorldModelConfig world_model_config(const std::string& name, const YAML::Node& c
     bool has_lidar_node = false;
     if (config && config.IsMap()) {
       for (const auto& kv : config) {
-        const auto key = kv.first.as<std::string>();
+        if (!kv.first.IsScalar())
+          throw std::invalid_argument("a key must be a plain name (line " + std::to_string(kv.first.Mark().line + 1) + ")");
+        const auto key = kv.first.Scalar();
         if (key == "lidar_ad") {
           lidar_node = kv.second;
           has_lidar_node = true;

@@ -132,7 +132,10 @@ void read_options(const YAML::Node& node, const std::string& path, O* o) {
   if (!node.IsMap()) throw std::invalid_argument(path + ": expected a YAML map of options");
   const auto known = option_keys<O>();
   for (const auto& kv : node) {
-    const auto key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar())  // a YAML complex key (`? [a, b]`): no option is named so
+      throw std::invalid_argument(path + ": a key must be a plain name (line " + std::to_string(kv.first.Mark().line + 1) +
+                                  " has a " + (kv.first.IsMap() ? "map" : "list") + " as a key)");
+    const auto key = kv.first.Scalar();
     bool found = false;
     for (const auto& k : known) found = found || k == key;
     if (!found) {

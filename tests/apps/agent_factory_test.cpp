@@ -2,9 +2,14 @@
 // the agent, and misplaced or unknown options are refused.
 #include "apps/agent_factory.h"
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "support/test_paths.h"
 
 namespace lidarad::apps {
 namespace {
@@ -46,6 +51,39 @@ TEST(AgentFactory, UnknownNamesAndKeysAreInputErrors) {
   EXPECT_THROW(make_agent("dreamerv4", kSpec, YAML::Node(), 0, "cpu"), InputError);
   EXPECT_THROW(make_agent("dreamerv3", kSpec, YAML::Load("trian_ratio: 32\n"), 0, "cpu"), InputError);
   EXPECT_THROW(make_agent("sac", kSpec, YAML::Load("trian_ratio: 32\n"), 0, "cpu"), InputError);
+}
+
+// fuzz_agent_options found: a YAML complex key (`? eps: …`, a map as a key) inside an option map
+// let yaml-cpp's BadConversion escape (exit 1, no file named). Every input of
+// fuzz/regressions/fuzz_agent_options/ (first byte: the agent, as the harness reads it) and the
+// hand-written cases must be InputErrors.
+TEST(AgentFactory, ComplexYamlKeysAreInputErrors) {
+  namespace fs = std::filesystem;
+  const std::string dir = testing::temp_dir("agent_factory_complex_key");
+  const auto names = agent_names();
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(testing::repo_path("fuzz/regressions/fuzz_agent_options"))) {
+    std::ifstream in(e.path(), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_FALSE(bytes.empty());
+    const std::string yaml = dir + "/input.yaml";
+    std::ofstream(yaml, std::ios::binary) << bytes.substr(1);
+    const std::string& name = names[static_cast<unsigned char>(bytes[0]) % names.size()];
+    EXPECT_THROW(resolved_agent_config(name, load_agent_config(yaml), 0, "cpu"), InputError) << e.path() << " as " << name;
+    ++files;
+  }
+  EXPECT_GE(files, 1);
+  for (const std::string& text : {std::string("lidar_ad:\n  rawm:\n    ? eps: 1\n"), std::string("? [a, b]: 1\n")}) {
+    const std::string yaml = dir + "/hand.yaml";
+    std::ofstream(yaml) << text;
+    try {
+      resolved_agent_config("lidar-ad", load_agent_config(yaml), 0, "cpu");
+      ADD_FAILURE() << text;
+    } catch (const InputError& err) {
+      EXPECT_NE(std::string(err.what()).find("a key must be a plain name (line "), std::string::npos) << err.what();
+    }
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace
