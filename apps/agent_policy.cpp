@@ -1,5 +1,10 @@
 #include "apps/agent_policy.h"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -31,10 +36,40 @@ class AgentPolicy final : public Policy {
   bool explore_;                          // sample the training (exploring) policy instead of its mode
 };
 
+// A trial load of `dir` in a child process: 0 when it loaded, 3 when it threw (the caller's own
+// load then gives the message), anything else when the child crashed (or could not be made: -1).
+int trial_load_in_child(model::Agent* agent, const std::string& dir) {
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    int code = 0;
+    try {
+      agent->load(dir);
+    } catch (...) {
+      code = 3;
+    }
+    ::_exit(code);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 255;
+}
+
 }  // namespace
 
 void load_agent_checkpoint(model::Agent* agent, const std::string& checkpoint_dir) {
   verify_checksums(checkpoint_dir);
+  // LibTorch's archive reader crashes on some crafted archives (fuzz_checkpoint found a SEGV in
+  // torch::jit::ScriptTypeParser on a mutated type name in data.pkl). The checksums rule out a
+  // damaged file, not a crafted one whose checksums.json was rewritten to match, so the archive
+  // is first loaded in a child process: a crash there is an InputError here. Costs a second load.
+  const int trial = trial_load_in_child(agent, (fs::path(checkpoint_dir) / "agent").string());
+  if (trial != 0 && trial != 3 && trial != -1)
+    throw InputError(checkpoint_dir + ": the checkpoint crashes LibTorch's archive reader (a trial load in a child process "
+                     "ended with status " + std::to_string(trial) + "); it was not written by lidarad as it is");
   try {
     agent->load((fs::path(checkpoint_dir) / "agent").string());
   } catch (const InputError&) {
