@@ -20,7 +20,8 @@ WORK=${WORK:-/tmp/lidarad_fuzz}
 SHARED=${SHARED:-../shared/data}
 HARNESSES=("$@")
 if [ ${#HARNESSES[@]} -eq 0 ]; then
-  for h in fuzz_scenario_yaml fuzz_road_map fuzz_net_reader fuzz_track_log fuzz_block_string fuzz_agent_options fuzz_checkpoint; do
+  for h in fuzz_scenario_yaml fuzz_road_map fuzz_net_reader fuzz_track_log fuzz_block_string fuzz_scenarionet_dump \
+           fuzz_agent_options fuzz_checkpoint; do
     [ -x "$BUILD/fuzz/$h" ] && HARNESSES+=("$h")
   done
 fi
@@ -63,6 +64,26 @@ PY
 fi
 printf '{"dt":0.1,"num_steps":1,"sdc_id":"1","tracks":[{"id":"1","type":"VEHICLE","length":4.5,"width":2,"valid":[true],"x":[0],"y":[0],"heading":[0],"vx":[1],"vy":[0]}]}' \
   > "$WORK/fuzz_track_log/seeds/small.json"
+# the ScenarioNet reader's dump of the Waymo scene, cut to 10 lanes and 3 tracks x 6 steps, and a
+# two-lane dump (the shape of tests/networks/scenarionet_import_test.cpp's)
+mkdir -p "$WORK/fuzz_scenarionet_dump/seeds"
+if [ -f "$SHARED/scenarionet/sd_waymo_v1.2_eb4b91b10ca94ff2.pkl" ]; then
+  /usr/bin/python3 networks/scenarionet_reader.py dump "$SHARED/scenarionet/sd_waymo_v1.2_eb4b91b10ca94ff2.pkl" \
+    "$WORK/fuzz_scenarionet_dump/full.json" --default-lane-width 3.5 > /dev/null
+  /usr/bin/python3 - "$WORK/fuzz_scenarionet_dump/full.json" "$WORK/fuzz_scenarionet_dump/seeds/waymo_cut.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["lanes"] = d["lanes"][:10]
+keep = [t for t in d["tracks"] if t["id"] == d["sdc_id"]] + [t for t in d["tracks"] if t["id"] != d["sdc_id"]][:2]
+for t in keep:
+    for k in ("valid", "x", "y", "heading", "vx", "vy"):
+        t[k] = t[k][:6]
+d["tracks"], d["num_steps"] = keep, 6
+json.dump(d, open(sys.argv[2], "w"))
+PY
+fi
+printf '%s' '{"sdc_id":"1","dataset":"t","id":"s","traffic_side":"right","dt":0.1,"num_steps":2,"has_lane_topology":true,"traffic_side_votes":{"right":0,"left":0},"lanes":[{"id":"10","x":[0,20],"y":[0,0],"width":3.5,"speed_limit":null,"entry":[],"exit":["11"]},{"id":"11","x":[20,40],"y":[0,0],"width":3.5,"speed_limit":10,"entry":["10"],"exit":[]}],"tracks":[{"id":"1","valid":[true,true],"x":[1,3],"y":[0,0],"heading":[0,0],"vx":[20,20],"vy":[0,0]}]}' \
+  > "$WORK/fuzz_scenarionet_dump/seeds/two_lanes.json"
 # agent option files: the first byte picks the agent (apps::agent_names(): sac ppo dreamerv3
 # r2dreamer lidar-ad ...), the rest is one of the recipe files
 mkdir -p "$WORK/fuzz_agent_options/seeds"
