@@ -37,6 +37,21 @@ seed() {  # seed HARNESS FILE...
   for f in "$@"; do [ -f "$f" ] && cp "$f" "$dir/$(basename "$f")"; done
   return 0
 }
+cut_log() {  # cut_log SRC DST: a track log or reader dump cut to the SDC and two tracks over 6
+             # steps, and (a dump) 10 lanes: big inputs make every execution slow
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+if "lanes" in d:
+    d["lanes"] = d["lanes"][:10]
+keep = [t for t in d["tracks"] if t["id"] == d["sdc_id"]] + [t for t in d["tracks"] if t["id"] != d["sdc_id"]][:2]
+for t in keep:
+    for k in ("valid", "x", "y", "heading", "vx", "vy"):
+        t[k] = t[k][:6]
+d["tracks"], d["num_steps"] = keep, 6
+json.dump(d, open(sys.argv[2], "w"))
+PY
+}
 seed fuzz_scenario_yaml scenarios/*.yaml
 seed fuzz_road_map networks/nets/*.net.xml
 seed fuzz_net_reader networks/nets/*.net.xml
@@ -51,16 +66,7 @@ if [ -f "$SHARED/scenarionet/sd_waymo_v1.2_eb4b91b10ca94ff2.pkl" ] && [ -x build
       --out "$WORK/import" --name waymo > /dev/null
   fi
   mkdir -p "$WORK/fuzz_track_log/seeds"
-  /usr/bin/python3 - "$WORK/import/waymo.tracks.json" "$WORK/fuzz_track_log/seeds/waymo_cut.json" <<'PY'
-import json, sys
-d = json.load(open(sys.argv[1]))
-keep = [t for t in d["tracks"] if t["id"] == d["sdc_id"]] + [t for t in d["tracks"] if t["id"] != d["sdc_id"]][:2]
-for t in keep:
-    for k in ("valid", "x", "y", "heading", "vx", "vy"):
-        t[k] = t[k][:6]
-d["tracks"], d["num_steps"] = keep, 6
-json.dump(d, open(sys.argv[2], "w"))
-PY
+  cut_log "$WORK/import/waymo.tracks.json" "$WORK/fuzz_track_log/seeds/waymo_cut.json"
 fi
 printf '{"dt":0.1,"num_steps":1,"sdc_id":"1","tracks":[{"id":"1","type":"VEHICLE","length":4.5,"width":2,"valid":[true],"x":[0],"y":[0],"heading":[0],"vx":[1],"vy":[0]}]}' \
   > "$WORK/fuzz_track_log/seeds/small.json"
@@ -70,17 +76,7 @@ mkdir -p "$WORK/fuzz_scenarionet_dump/seeds"
 if [ -f "$SHARED/scenarionet/sd_waymo_v1.2_eb4b91b10ca94ff2.pkl" ]; then
   /usr/bin/python3 networks/scenarionet_reader.py dump "$SHARED/scenarionet/sd_waymo_v1.2_eb4b91b10ca94ff2.pkl" \
     "$WORK/fuzz_scenarionet_dump/full.json" --default-lane-width 3.5 > /dev/null
-  /usr/bin/python3 - "$WORK/fuzz_scenarionet_dump/full.json" "$WORK/fuzz_scenarionet_dump/seeds/waymo_cut.json" <<'PY'
-import json, sys
-d = json.load(open(sys.argv[1]))
-d["lanes"] = d["lanes"][:10]
-keep = [t for t in d["tracks"] if t["id"] == d["sdc_id"]] + [t for t in d["tracks"] if t["id"] != d["sdc_id"]][:2]
-for t in keep:
-    for k in ("valid", "x", "y", "heading", "vx", "vy"):
-        t[k] = t[k][:6]
-d["tracks"], d["num_steps"] = keep, 6
-json.dump(d, open(sys.argv[2], "w"))
-PY
+  cut_log "$WORK/fuzz_scenarionet_dump/full.json" "$WORK/fuzz_scenarionet_dump/seeds/waymo_cut.json"
 fi
 printf '%s' '{"sdc_id":"1","dataset":"t","id":"s","traffic_side":"right","dt":0.1,"num_steps":2,"has_lane_topology":true,"traffic_side_votes":{"right":0,"left":0},"lanes":[{"id":"10","x":[0,20],"y":[0,0],"width":3.5,"speed_limit":null,"entry":[],"exit":["11"]},{"id":"11","x":[20,40],"y":[0,0],"width":3.5,"speed_limit":10,"entry":["10"],"exit":[]}],"tracks":[{"id":"1","valid":[true,true],"x":[1,3],"y":[0,0],"heading":[0,0],"vx":[20,20],"vy":[0,0]}]}' \
   > "$WORK/fuzz_scenarionet_dump/seeds/two_lanes.json"
