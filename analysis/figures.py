@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 from analysis import experiment as exp_mod  # noqa: E402
 from analysis import tables  # noqa: E402
 from analysis.run import REPO, plan  # noqa: E402
-from analysis.rundir import eval_records  # noqa: E402
+from analysis.rundir import RunDirError, eval_records  # noqa: E402
 
 
 # SVG keeps its text as text, so the figures' labels can be read back (tests/analysis)
@@ -168,8 +168,12 @@ def main(argv=None) -> int:
         return 2
     e, budget = loaded
     dest = Path(a.dest) if a.dest else Path(a.out_root) / e.name / budget.name / "figures"
-    for p in make_all(e, budget, Path(a.out_root), dest):
-        print(f"analysis.figures: wrote {p}")
+    try:
+        for p in make_all(e, budget, Path(a.out_root), dest):
+            print(f"analysis.figures: wrote {p}")
+    except RunDirError as err:
+        print(f"analysis.figures: {err}", file=sys.stderr)
+        return 2
     return 0
 
 

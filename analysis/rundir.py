@@ -25,20 +25,35 @@ def train_config(run_dir) -> dict:
     return yaml.safe_load((Path(run_dir) / "config.yaml").read_text())
 
 
-def eval_records(run_dir, kind: str = "eval") -> List[dict]:
-    """The evaluation records of a train run's metrics.jsonl, in order (type `kind`)."""
+class RunDirError(ValueError):
+    """A run directory's file that cannot be read as lidarad writes it (the message names file:line)."""
+
+
+def metrics_records(run_dir) -> List[dict]:
+    """Every record of a train run's metrics.jsonl, in order ([] when the file does not exist).
+    A last line that is not JSON is the half-written record of a killed run and is skipped; any
+    other line that is not a JSON object is a RunDirError naming file and line."""
     path = Path(run_dir) / "metrics.jsonl"
-    out = []
     if not path.is_file():
-        return out
-    for line in path.read_text().splitlines():
+        return []
+    lines = path.read_text().splitlines()
+    out = []
+    for line_no, line in enumerate(lines, 1):
         try:
             rec = json.loads(line)
-        except json.JSONDecodeError:
-            continue  # a half-written last line of a killed run
-        if rec.get("type") == kind:
-            out.append(rec)
+        except json.JSONDecodeError as e:
+            if line_no == len(lines):
+                break
+            raise RunDirError(f"{path}:{line_no}: not a JSON record ({e})") from None
+        if not isinstance(rec, dict):
+            raise RunDirError(f"{path}:{line_no}: expected a JSON object, got {type(rec).__name__}")
+        out.append(rec)
     return out
+
+
+def eval_records(run_dir, kind: str = "eval") -> List[dict]:
+    """The evaluation records of a train run's metrics.jsonl, in order (type `kind`)."""
+    return [rec for rec in metrics_records(run_dir) if rec.get("type") == kind]
 
 
 def summary(eval_dir) -> Optional[Dict]:

@@ -24,7 +24,7 @@ import numpy as np
 
 from analysis import experiment as exp_mod
 from analysis.run import REPO, density_tag, plan
-from analysis.rundir import eval_records, normalized_auc, summary
+from analysis.rundir import RunDirError, eval_records, normalized_auc, summary
 
 BOOTSTRAP_RESAMPLES = 10000
 
@@ -155,7 +155,11 @@ def main(argv=None) -> int:
     if loaded is None:
         return 2
     e, budget = loaded
-    t = build(e, budget, Path(a.out_root))
+    try:
+        t = build(e, budget, Path(a.out_root))
+    except RunDirError as err:
+        print(f"analysis.tables: {err}", file=sys.stderr)
+        return 2
     dest = Path(a.dest) if a.dest else Path(a.out_root) / e.name / budget.name
     dest.mkdir(parents=True, exist_ok=True)
     (dest / "table.md").write_text(markdown(t))

@@ -86,21 +86,9 @@ std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore) {
 
 std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const std::string& expected_name, bool explore) {
   // accepted: a run directory (its latest checkpoint) or one checkpoint directory of a run
-  fs::path run, ck;
-  if (fs::exists(fs::path(checkpoint) / "config.yaml")) {
-    run = checkpoint;
-    std::ifstream latest(run / "checkpoints" / "latest");
-    std::string name;
-    if (!(latest >> name)) throw InputError(checkpoint + ": the run has no complete checkpoint yet");
-    ck = run / "checkpoints" / name;
-  } else if (fs::exists(fs::path(checkpoint) / "trainer.json")) {
-    ck = checkpoint;
-    run = ck.parent_path().parent_path();
-  } else {
-    throw InputError(checkpoint + ": not a training run or checkpoint directory (no config.yaml or trainer.json)");
-  }
-  const fs::path cfg = run / "config.yaml";
-  if (!fs::exists(cfg)) throw InputError(cfg.string() + ": missing (the checkpoint's run configuration)");
+  const CheckpointRef ref = resolve_checkpoint(checkpoint);
+  const fs::path cfg = ref.run.config();
+  const fs::path ck = ref.checkpoint;
   const YAML::Node config = load_agent_config(cfg.string());
   std::string agent_name;
   uint64_t seed = 0;

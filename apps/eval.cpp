@@ -165,7 +165,7 @@ EvalResult run_eval(const EvalOptions& o) {
   if (o.map_cache < 0) throw InputError("--map-cache must be >= 0, got " + std::to_string(o.map_cache));
   auto provider = make_provider(spec, o.map_cache);
   cosim::DrivingEnv env(provider, o.env);
-  if (!o.out.empty() && std::filesystem::exists(std::filesystem::path(o.out) / "summary.json"))
+  if (!o.out.empty() && std::filesystem::exists(RunDir(o.out).summary()))
     throw InputError(o.out + " already holds an evaluation (summary.json); choose another --out or remove it");
 
   YAML::Node config;
@@ -180,7 +180,7 @@ EvalResult run_eval(const EvalOptions& o) {
   if (!o.out.empty()) {
     std::ostringstream ys;
     ys << config;
-    write_text_atomically((std::filesystem::path(o.out) / "config.yaml").string(), ys.str() + "\n");
+    write_text_atomically(RunDir(o.out).config(), ys.str() + "\n");
   }
 
   std::vector<cosim::EpisodeMetrics> done;
@@ -238,7 +238,7 @@ EvalResult run_eval(const EvalOptions& o) {
       trace_obs << obs_rows << std::flush;
       obs_rows.clear();
     }
-    if (!o.out.empty()) write_text_atomically((std::filesystem::path(o.out) / "episodes.csv").string(), episodes_csv(done));
+    if (!o.out.empty()) write_text_atomically(RunDir(o.out).episodes(), episodes_csv(done));
     if (o.progress) {
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double eta = secs / (i + 1) * (static_cast<double>(seeds.size()) - i - 1);
@@ -269,7 +269,7 @@ EvalResult run_eval(const EvalOptions& o) {
                         {"steering_delta", metric_json(s.steering_delta)},
                         {"acc_delta", metric_json(s.acc_delta)},
                         {"length", metric_json(s.length)}};
-    write_text_atomically((std::filesystem::path(o.out) / "summary.json").string(), j.dump(2) + "\n");
+    write_text_atomically(RunDir(o.out).summary(), j.dump(2) + "\n");
   }
   return result;
 }

@@ -10,6 +10,8 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -131,9 +133,69 @@ void verify_checksums(const std::string& dir) {
   }
 }
 
+std::string RunDir::config() const { return (fs::path(root_) / "config.yaml").string(); }
+std::string RunDir::metrics() const { return (fs::path(root_) / "metrics.jsonl").string(); }
+std::string RunDir::episodes() const { return (fs::path(root_) / "episodes.csv").string(); }
+std::string RunDir::summary() const { return (fs::path(root_) / "summary.json").string(); }
+std::string RunDir::checkpoints() const { return (fs::path(root_) / "checkpoints").string(); }
+std::string RunDir::checkpoint(long long env_step) const {
+  return (fs::path(checkpoints()) / ("step_" + std::to_string(env_step))).string();
+}
+
+bool RunDir::holds_run() const { return fs::exists(config()); }
+
+std::string RunDir::latest_checkpoint() const {
+  std::ifstream in(fs::path(checkpoints()) / "latest");
+  std::string name;
+  if (!(in >> name)) return "";
+  const fs::path dir = fs::path(checkpoints()) / name;
+  return fs::exists(dir / "trainer.json") ? dir.string() : "";
+}
+
+std::string RunDir::write_checkpoint(long long env_step, const std::function<void(const std::string&)>& fill,
+                                     int keep) const {
+  const fs::path root = checkpoints();
+  const fs::path final_dir = checkpoint(env_step);
+  const fs::path tmp = root / (final_dir.filename().string() + ".tmp");
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  fill(tmp.string());
+  write_checksums(tmp.string());  // last: a folder with a complete manifest is a complete checkpoint
+  fs::remove_all(final_dir);
+  fs::rename(tmp, final_dir);
+  // the pointer to the newest complete checkpoint moves last, atomically
+  write_text_atomically((root / "latest").string(), final_dir.filename().string() + "\n");
+  std::vector<std::pair<long long, fs::path>> all;
+  for (const auto& e : fs::directory_iterator(root)) {
+    const auto fn = e.path().filename().string();
+    if (e.is_directory() && fn.rfind("step_", 0) == 0 && fn.find(".tmp") == std::string::npos)
+      all.emplace_back(std::stoll(fn.substr(5)), e.path());
+  }
+  std::sort(all.begin(), all.end());
+  for (size_t i = 0; i + static_cast<size_t>(std::max(keep, 1)) < all.size(); ++i) fs::remove_all(all[i].second);
+  return final_dir.string();
+}
+
+CheckpointRef resolve_checkpoint(const std::string& path) {
+  const RunDir as_run(path);
+  if (as_run.holds_run()) {
+    const std::string ck = as_run.latest_checkpoint();
+    if (ck.empty()) throw InputError(path + ": the run has no complete checkpoint yet");
+    return {as_run, ck};
+  }
+  if (!fs::exists(fs::path(path) / "trainer.json"))
+    throw InputError(path + ": not a training run or checkpoint directory (no config.yaml or trainer.json)");
+  // runs/NAME/checkpoints/step_N: the run is two levels up
+  fs::path folder = fs::path(path).lexically_normal();
+  if (folder.filename().empty()) folder = folder.parent_path();  // "…/step_N/"
+  const RunDir run(folder.parent_path().parent_path().string());
+  if (!run.holds_run()) throw InputError(run.config() + ": missing (the checkpoint's run configuration)");
+  return {run, path};
+}
+
 LogCut cut_logs_after(const std::string& run_dir, long long env_step) {
   LogCut cut;
-  const fs::path metrics = fs::path(run_dir) / "metrics.jsonl";
+  const fs::path metrics = RunDir(run_dir).metrics();
   if (fs::exists(metrics)) {
     std::ifstream in(metrics);
     std::ostringstream kept;
@@ -147,7 +209,7 @@ LogCut cut_logs_after(const std::string& run_dir, long long env_step) {
     }
     if (cut.metrics_records > 0) write_text_atomically(metrics.string(), kept.str());
   }
-  const fs::path episodes = fs::path(run_dir) / "episodes.csv";
+  const fs::path episodes = RunDir(run_dir).episodes();
   if (fs::exists(episodes)) {
     std::ifstream in(episodes);
     std::string header;

@@ -1,10 +1,63 @@
 // Run directories: runs/<name>/ with config.yaml, metrics.jsonl, episodes.csv, summary.json, and
-// checkpoints/step_N/ folders (each with trainer.json, agent/ and checksums.json).
+// checkpoints/step_N/ folders (each with trainer.json, agent/ and checksums.json). RunDir owns the
+// layout; `lidarad train`, `lidarad eval`, the checkpoint loader and the benchmarks go through it
+// (analysis/rundir.py reads the same layout from Python).
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace lidarad::apps {
+
+/// One run directory and the names of everything in it. Writing is atomic throughout: a file is
+/// written beside its final name and renamed; a checkpoint folder is complete once its
+/// checksums.json exists, and `checkpoints/latest` moves to it only after that.
+///
+///   config.yaml            the run's settings (train:, scenario:, agent:; eval runs: eval:)
+///   metrics.jsonl          training runs: one JSON record per log line and evaluation
+///   episodes.csv           one row per evaluation episode
+///   summary.json           evaluation runs: the summary over episodes
+///   checkpoints/latest     the name of the newest complete checkpoint folder
+///   checkpoints/step_N/    trainer.json, agent/ (the agent's archives), checksums.json
+class RunDir {
+ public:
+  explicit RunDir(std::string root) : root_(std::move(root)) {}
+
+  const std::string& root() const { return root_; }
+  std::string config() const;
+  std::string metrics() const;
+  std::string episodes() const;
+  std::string summary() const;
+  std::string checkpoints() const;
+  /// checkpoints/step_N for env step N (whether or not it exists)
+  std::string checkpoint(long long env_step) const;
+
+  /// Whether a run was started here (config.yaml exists).
+  bool holds_run() const;
+  /// The folder `checkpoints/latest` names, or "" when there is none or it has no trainer.json.
+  std::string latest_checkpoint() const;
+
+  /// Writes the checkpoint of env step N: `fill` writes the contents into a temporary folder
+  /// (given as its argument), then the checksums are written, the folder is renamed to step_N and
+  /// `latest` is moved to it; the `keep` newest checkpoint folders are kept, older ones removed.
+  /// Returns the final folder.
+  std::string write_checkpoint(long long env_step, const std::function<void(const std::string& dir)>& fill,
+                               int keep = 2) const;
+
+ private:
+  std::string root_;
+};
+
+/// What a --checkpoint argument names: a run directory (then its latest checkpoint) or one
+/// checkpoint folder of a run (runs/NAME/checkpoints/step_N).
+struct CheckpointRef {
+  RunDir run;              ///< the run the checkpoint belongs to
+  std::string checkpoint;  ///< the checkpoint folder
+};
+
+/// Resolves `path` as CheckpointRef describes. InputError when it is neither, when the run has no
+/// complete checkpoint yet, or when the checkpoint's run has no config.yaml.
+CheckpointRef resolve_checkpoint(const std::string& path);
 
 /// Writes `content` to `path` atomically (temporary file + rename), creating parent folders.
 void write_text_atomically(const std::string& path, const std::string& content);

@@ -69,38 +69,11 @@ TrainerState trainer_from_json(const nlohmann::json& j) {
   return s;
 }
 
-void save_checkpoint(const std::string& out, const model::Agent& agent, const TrainerState& st) {
-  const fs::path root = fs::path(out) / "checkpoints";
-  const std::string name = "step_" + std::to_string(st.env_steps);
-  const fs::path tmp = root / (name + ".tmp");
-  const fs::path final_dir = root / name;
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  agent.save((tmp / "agent").string());
-  write_text_atomically((tmp / "trainer.json").string(), to_json(st).dump(2) + "\n");
-  write_checksums(tmp.string());  // last: a folder with a complete manifest is a complete checkpoint
-  fs::remove_all(final_dir);
-  fs::rename(tmp, final_dir);
-  // the pointer to the newest complete checkpoint moves last, atomically
-  write_text_atomically((root / "latest").string(), name + "\n");
-  // keep the two newest
-  std::vector<std::pair<long long, fs::path>> all;
-  for (const auto& e : fs::directory_iterator(root)) {
-    const auto fn = e.path().filename().string();
-    if (e.is_directory() && fn.rfind("step_", 0) == 0 && fn.find(".tmp") == std::string::npos)
-      all.emplace_back(std::stoll(fn.substr(5)), e.path());
-  }
-  std::sort(all.begin(), all.end());
-  for (size_t i = 0; i + 2 < all.size(); ++i) fs::remove_all(all[i].second);
-}
-
-std::string latest_checkpoint(const std::string& out) {
-  const fs::path latest = fs::path(out) / "checkpoints" / "latest";
-  std::ifstream in(latest);
-  std::string name;
-  if (!(in >> name)) return "";
-  const fs::path dir = fs::path(out) / "checkpoints" / name;
-  return fs::exists(dir / "trainer.json") ? dir.string() : "";
+void save_checkpoint(const RunDir& run, const model::Agent& agent, const TrainerState& st) {
+  run.write_checkpoint(st.env_steps, [&](const std::string& dir) {
+    agent.save((fs::path(dir) / "agent").string());
+    write_text_atomically((fs::path(dir) / "trainer.json").string(), to_json(st).dump(2) + "\n");
+  });
 }
 
 }  // namespace
@@ -110,8 +83,9 @@ TrainResult run_train(const TrainOptions& given) {
   YAML::Node stored;
   if (!o.resume.empty()) {
     // a resumed run takes its settings from its own config.yaml; --steps may extend it
-    const fs::path cfg = fs::path(o.resume) / "config.yaml";
-    if (!fs::exists(cfg)) throw InputError(o.resume + ": not a training run (no config.yaml)");
+    const RunDir resumed(o.resume);
+    const fs::path cfg = resumed.config();
+    if (!resumed.holds_run()) throw InputError(o.resume + ": not a training run (no config.yaml)");
     try {
       stored = YAML::LoadFile(cfg.string());
       read_options(stored["train"], cfg.string() + ": train", &o);
@@ -142,7 +116,8 @@ TrainResult run_train(const TrainOptions& given) {
   } else if (!o.agent_config.empty()) {
     agent_config = load_agent_config(o.agent_config);
   }
-  if (o.resume.empty() && fs::exists(fs::path(o.out) / "config.yaml"))
+  const RunDir run(o.out);
+  if (o.resume.empty() && run.holds_run())
     throw InputError(o.out + " already holds a run; use --resume " + o.out + " to continue it or choose another --out");
   const auto eval_seeds = evaluation_seeds(spec, std::min<int>(o.eval_episodes, static_cast<int>(spec.eval_seeds.size())), std::nullopt);
   auto provider = make_provider(spec);
@@ -153,7 +128,7 @@ TrainResult run_train(const TrainOptions& given) {
   TrainerState st;
   std::mt19937_64 seed_rng(o.seed);
   if (!o.resume.empty()) {
-    const std::string ck = latest_checkpoint(o.out);
+    const std::string ck = run.latest_checkpoint();
     if (ck.empty()) throw InputError(o.out + ": no complete checkpoint to resume from");
     load_agent_checkpoint(agent.get(), ck);  // checks the checksums first
     std::ifstream in(fs::path(ck) / "trainer.json");
@@ -186,11 +161,11 @@ TrainResult run_train(const TrainOptions& given) {
     config["agent"] = resolved;
     std::ostringstream ys;
     ys << config;
-    write_text_atomically((fs::path(o.out) / "config.yaml").string(), ys.str() + "\n");
+    write_text_atomically(run.config(), ys.str() + "\n");
   }
 
-  std::ofstream metrics((fs::path(o.out) / "metrics.jsonl").string(), std::ios::app);
-  const fs::path episodes_path = fs::path(o.out) / "episodes.csv";
+  std::ofstream metrics(run.metrics(), std::ios::app);
+  const fs::path episodes_path = run.episodes();
   if (!fs::exists(episodes_path))
     write_text_atomically(episodes_path.string(),
                           "env_step,seed,reward,success,route_completion,average_speed_kmh,steering_delta,acc_delta,length,termination\n");
@@ -333,7 +308,7 @@ TrainResult run_train(const TrainOptions& given) {
       std::ostringstream rs;
       rs << seed_rng;
       st.seed_rng = rs.str();
-      save_checkpoint(o.out, *agent, st);
+      save_checkpoint(run, *agent, st);
       while (st.next_checkpoint <= st.env_steps) st.next_checkpoint += o.checkpoint_every;
     }
   }
@@ -342,7 +317,7 @@ TrainResult run_train(const TrainOptions& given) {
   std::ostringstream rs;
   rs << seed_rng;
   st.seed_rng = rs.str();
-  save_checkpoint(o.out, *agent, st);
+  save_checkpoint(run, *agent, st);
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
   if (o.progress && result.interrupted)

@@ -30,6 +30,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/agent_factory.h"
+#include "apps/agent_policy.h"
+#include "apps/run_dir.h"
 #include "apps/scenario_loader.h"
 #include "cosim/driving_env.h"
 #include "model/lidar_ad_rawm.h"
@@ -66,7 +68,7 @@ int main(int argc, char** argv) {
   uint64_t seed = 10000;
   int warmup = 0, steps = 30, along = 0;
   std::vector<std::string> probes = {"1,0", "0.5,0", "0,0", "-1,0", "0.5,0.5", "0.5,-0.5"};
-  app.add_option("--checkpoint", run_dir, "run directory written by `lidarad train` (its latest checkpoint)")->required();
+  app.add_option("--checkpoint", run_dir, "run directory written by `lidarad train` (its latest checkpoint) or one of its checkpoints/step_N folders")->required();
   app.add_option("--scenario", scenario, "scenario YAML (default: the run's own)");
   app.add_option("--seed", seed, "scenario seed of the episode")->capture_default_str();
   app.add_option("--warmup", warmup, "steps the agent's deterministic policy drives first")->capture_default_str();
@@ -76,13 +78,14 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   lidarad::model::apply_process_settings(lidarad::model::ProcessSettings{});
 
-  const YAML::Node config = YAML::LoadFile((fs::path(run_dir) / "config.yaml").string());
-  std::ifstream latest(fs::path(run_dir) / "checkpoints" / "latest");
-  std::string ck;
-  if (!(latest >> ck)) {
-    std::fprintf(stderr, "%s: no complete checkpoint\n", run_dir.c_str());
+  lidarad::apps::CheckpointRef ref{lidarad::apps::RunDir(""), ""};
+  try {
+    ref = lidarad::apps::resolve_checkpoint(run_dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
     return 2;
   }
+  const YAML::Node config = YAML::LoadFile(ref.run.config());
   const auto name = config["train"]["agent"].as<std::string>();
   if (scenario.empty()) scenario = config["train"]["scenario"].as<std::string>();
   std::optional<double> density;
@@ -90,7 +93,7 @@ int main(int argc, char** argv) {
   const auto spec = lidarad::apps::load_spec(scenario, density);
   auto agent_ptr = lidarad::apps::make_agent(name, lidarad::ObservationSpec::metadrive(), config["agent"],
                                              config["train"]["seed"].as<uint64_t>(), "cpu");
-  agent_ptr->load((fs::path(run_dir) / "checkpoints" / ck / "agent").string());
+  lidarad::apps::load_agent_checkpoint(agent_ptr.get(), ref.checkpoint);
   auto* agent = dynamic_cast<lidarad::model::wm::WorldModelAgent*>(agent_ptr.get());
   if (!agent) {
     std::fprintf(stderr, "%s: '%s' is not a world-model agent\n", run_dir.c_str(), name.c_str());
@@ -103,7 +106,7 @@ int main(int argc, char** argv) {
   lidarad::cosim::DrivingEnv env(lidarad::apps::make_provider(spec), lidarad::cosim::EnvOptions{});
 
   std::printf("%s (%s, %s), scenario %s seed %llu, warm-up %d, held %d steps\n", run_dir.c_str(), name.c_str(),
-              ck.c_str(), spec.name.c_str(), static_cast<unsigned long long>(seed), warmup, steps);
+              ref.checkpoint.c_str(), spec.name.c_str(), static_cast<unsigned long long>(seed), warmup, steps);
   std::printf("%-12s %12s %10s %-12s %14s %14s\n", "probe", "real return", "real steps", "real end", "imagined ret",
               "imagined alive");
   torch::NoGradGuard no_grad;

@@ -52,4 +52,4 @@ for sc in $scenarios; do
 done
 echo "learning_ladder: $rung, ${#commands[@]} runs, $jobs side by side, logs beside the run directories under $out/$rung"
 printf '%s\n' "${commands[@]}" | xargs -d '\n' -P "$jobs" -I{} bash -c {}
-/usr/bin/python3 bench/ladder_table.py "$out/$rung"
+/usr/bin/python3 -m analysis.ladder_table "$out/$rung"

@@ -121,6 +121,7 @@ TEST(Eval, BadCheckpointConfigIsAnInputError) {
   auto o = options("");
   o.checkpoint = root + "/run";
   std::filesystem::create_directories(o.checkpoint + "/checkpoints/step_10");
+  std::ofstream(o.checkpoint + "/checkpoints/step_10/trainer.json") << "{}\n";
   std::ofstream(o.checkpoint + "/checkpoints/latest") << "step_10\n";
   std::ofstream(o.checkpoint + "/config.yaml") << "train:\n  agent: [sac\n";
   EXPECT_NE(message(o).find(o.checkpoint + "/config.yaml:3: malformed YAML"), std::string::npos) << message(o);

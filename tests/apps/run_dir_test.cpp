@@ -1,11 +1,14 @@
-// Tests apps/run_dir.cpp: checkpoint checksums catch truncation, bit flips and missing files, and
-// cutting a run's logs back to a checkpoint's step drops exactly what was written after it.
+// Tests apps/run_dir.cpp: the run-directory layout (RunDir: checkpoints written atomically, the
+// latest pointer, pruning, resolving a --checkpoint argument), checkpoint checksums catch
+// truncation, bit flips and missing files, and cutting a run's logs back to a checkpoint's step
+// drops exactly what was written after it.
 #include "apps/run_dir.h"
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -37,6 +40,82 @@ std::string verify_error(const fs::path& dir) {
     return e.what();
   }
   return "";
+}
+
+// the InputError message of resolve_checkpoint(path), or "" when it resolves
+std::string resolve_error(const std::string& path) {
+  try {
+    resolve_checkpoint(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RunDirLayout, NamesEveryFileOfTheRun) {
+  const RunDir run("runs/x");
+  EXPECT_EQ(run.config(), "runs/x/config.yaml");
+  EXPECT_EQ(run.metrics(), "runs/x/metrics.jsonl");
+  EXPECT_EQ(run.episodes(), "runs/x/episodes.csv");
+  EXPECT_EQ(run.summary(), "runs/x/summary.json");
+  EXPECT_EQ(run.checkpoints(), "runs/x/checkpoints");
+  EXPECT_EQ(run.checkpoint(2500), "runs/x/checkpoints/step_2500");
+}
+
+TEST(RunDirLayout, WriteCheckpointCompletesTheFolderMovesLatestAndKeepsTheNewest) {
+  const std::string dir = testing::temp_dir("run_dir_layout");
+  const RunDir run(dir);
+  EXPECT_FALSE(run.holds_run());
+  EXPECT_EQ(run.latest_checkpoint(), "");
+  std::vector<std::string> filled_in;
+  for (long long step : {100, 200, 300}) {
+    const std::string out = run.write_checkpoint(step, [&](const std::string& tmp) {
+      filled_in.push_back(tmp);
+      // while it is being filled the folder is not the final one and latest does not name it
+      EXPECT_NE(tmp, run.checkpoint(step));
+      EXPECT_NE(run.latest_checkpoint(), run.checkpoint(step));
+      write_all(fs::path(tmp) / "trainer.json", "{\"env_steps\": " + std::to_string(step) + "}\n");
+      write_all(fs::path(tmp) / "agent" / "a.pt", std::string(100, static_cast<char>(step % 256)));
+    });
+    EXPECT_EQ(out, run.checkpoint(step));
+    EXPECT_EQ(run.latest_checkpoint(), run.checkpoint(step));
+    EXPECT_EQ(verify_error(out), "");  // the manifest was written and matches
+    EXPECT_FALSE(fs::exists(filled_in.back()));  // the temporary folder was renamed
+  }
+  EXPECT_FALSE(fs::exists(run.checkpoint(100)));  // the two newest are kept
+  EXPECT_TRUE(fs::exists(run.checkpoint(200)));
+  EXPECT_EQ(read_all(fs::path(run.checkpoints()) / "latest"), "step_300\n");
+  // a latest pointer naming a folder without trainer.json is no checkpoint
+  fs::remove(fs::path(run.checkpoint(300)) / "trainer.json");
+  EXPECT_EQ(run.latest_checkpoint(), "");
+  fs::remove_all(dir);
+}
+
+TEST(RunDirLayout, ResolveCheckpointTakesARunOrOneOfItsCheckpointFolders) {
+  const std::string dir = testing::temp_dir("run_dir_resolve");
+  const RunDir run(dir);
+  write_all(run.config(), "train: {agent: sac}\n");
+  EXPECT_NE(resolve_error(dir).find("has no complete checkpoint yet"), std::string::npos) << resolve_error(dir);
+  for (long long step : {10, 20}) {
+    run.write_checkpoint(step, [&](const std::string& tmp) { write_all(fs::path(tmp) / "trainer.json", "{}\n"); });
+  }
+  const CheckpointRef latest = resolve_checkpoint(dir);
+  EXPECT_EQ(latest.checkpoint, run.checkpoint(20));
+  EXPECT_EQ(latest.run.config(), run.config());
+  for (const std::string& given : {run.checkpoint(10), run.checkpoint(10) + "/"}) {
+    const CheckpointRef one = resolve_checkpoint(given);
+    EXPECT_EQ(one.checkpoint, given);
+    EXPECT_TRUE(one.run.holds_run()) << given;
+    EXPECT_TRUE(fs::equivalent(one.run.config(), run.config())) << given;
+  }
+  EXPECT_NE(resolve_error(dir + "/nothing").find("not a training run or checkpoint directory"), std::string::npos);
+  // a checkpoint folder copied out of its run has no configuration to build the agent from
+  const std::string lone = testing::temp_dir("run_dir_lone");
+  fs::create_directories(fs::path(lone) / "checkpoints");
+  fs::copy(run.checkpoint(10), fs::path(lone) / "checkpoints" / "step_10", fs::copy_options::recursive);
+  EXPECT_NE(resolve_error(lone + "/checkpoints/step_10").find("missing (the checkpoint's run configuration)"), std::string::npos);
+  fs::remove_all(dir);
+  fs::remove_all(lone);
 }
 
 class RunDirChecksums : public ::testing::Test {

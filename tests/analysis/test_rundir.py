@@ -1,0 +1,91 @@
+"""Tests analysis/rundir.py, eval_table.py and ladder_table.py on run folders laid out as
+`lidarad train` writes them: a half-written last metrics line (a killed run) is skipped, a damaged
+line elsewhere is an error naming file and line, an evaluation repeated at one env step (a resumed
+run) is listed once, and the ladder summary finds the first SR >= 90 % and the lowest SR after it."""
+import io
+import json
+import os
+import sys
+import tempfile
+import unittest
+from contextlib import redirect_stderr, redirect_stdout
+from pathlib import Path
+
+SOURCE_DIR = Path(os.environ.get("LIDARAD_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+sys.path.insert(0, str(SOURCE_DIR))
+
+from analysis import eval_table, ladder_table, rundir  # noqa: E402
+
+
+def ev(step, sr, ret=100.0):
+    return {"type": "eval", "env_step": step, "eval/return": ret, "eval/return_std": 1.0, "eval/success_rate": sr,
+            "eval/route_completion": 0.9, "eval/average_speed_kmh": 30.0}
+
+
+def write_run(root: Path, name: str, records, tail: str = "") -> Path:
+    d = root / name
+    d.mkdir(parents=True)
+    (d / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in records) + tail)
+    return d
+
+
+class RunDirReader(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.root = Path(self.tmp.name)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def test_half_written_last_line_is_skipped(self):
+        d = write_run(self.root, "r", [{"type": "train", "env_step": 10}, ev(20, 1.0)], tail='{"type": "ev')
+        self.assertEqual([r["env_step"] for r in rundir.metrics_records(d)], [10, 20])
+        self.assertEqual([r["env_step"] for r in rundir.eval_records(d)], [20])
+
+    def test_damaged_line_inside_the_file_names_file_and_line(self):
+        d = write_run(self.root, "r", [ev(10, 0.0)], tail="garbage\n" + json.dumps(ev(20, 1.0)) + "\n")
+        with self.assertRaisesRegex(rundir.RunDirError, r"metrics\.jsonl:2: not a JSON record"):
+            rundir.metrics_records(d)
+        d2 = write_run(self.root, "r2", [ev(10, 0.0)], tail="[1, 2]\n" + json.dumps(ev(20, 1.0)) + "\n")
+        with self.assertRaisesRegex(rundir.RunDirError, r"metrics\.jsonl:2: expected a JSON object, got list"):
+            rundir.metrics_records(d2)
+
+    def test_missing_file_reads_as_no_records(self):
+        self.assertEqual(rundir.metrics_records(self.root / "none"), [])
+
+
+class Tables(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.root = Path(self.tmp.name)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def test_eval_table_lists_each_step_once_with_the_train_record_before_it(self):
+        d = write_run(self.root, "run_a", [{"type": "train", "env_step": 100, "updates": 7, "updates_per_second": 2.5},
+                                           ev(100, 0.5), ev(100, 0.5), ev(200, 1.0)])
+        lines = eval_table.table([d]).splitlines()
+        self.assertEqual(len(lines), 2 + 2)  # header, rule, two evaluations
+        self.assertEqual(lines[2], "| run_a | 100 | 100.0 ± 1.0 | 50 | 90.0 | 7 | 2.50 |")
+        self.assertTrue(lines[3].startswith("| run_a | 200 |"))
+
+    def test_eval_table_command_refuses_a_folder_without_metrics(self):
+        err = io.StringIO()
+        with redirect_stderr(err), redirect_stdout(io.StringIO()):
+            rc = eval_table.main([str(self.root / "nothing")])
+        self.assertEqual(rc, 2)
+        self.assertIn("metrics.jsonl: no such file", err.getvalue())
+
+    def test_ladder_summary_first_success_and_lowest_after(self):
+        write_run(self.root, "L0/a_s1", [ev(1, 0.0), ev(2, 0.95), ev(3, 0.4), ev(4, 1.0)])
+        write_run(self.root, "L0/b_s1", [ev(1, 0.0), ev(2, 0.5)])
+        text = ladder_table.report(self.root)
+        self.assertIn("| L0/a_s1 | 4 | 2 | 40 | 100 | 100 |", text)
+        self.assertIn("| L0/b_s1 | 2 | — | — | 50 | 50 |", text)
+        with self.assertRaises(rundir.RunDirError):
+            ladder_table.report(self.root / "empty")
+
+
+if __name__ == "__main__":
+    unittest.main()
