@@ -5,12 +5,16 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <ctime>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+
+#include <pthread.h>
+#include <signal.h>
 
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
@@ -29,6 +33,49 @@ namespace fs = std::filesystem;
 
 std::atomic<int> g_stop_signal{0};
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// Stop requests (SIGINT, SIGTERM), taken synchronously. The signals are blocked in the thread that
+// runs the training, and so in every thread it starts (SUMO's, LibTorch's, OpenBLAS's), and polled
+// between env steps with sigtimedwait: no handler interrupts a libsumo or LibTorch call, and no
+// system call of another thread is cut short by the signal. (With only an asynchronous handler,
+// SIGINT at a random moment ended 1 of 6 small runs and one 28k-step run with glibc's "free():
+// invalid pointer" / "corrupted size vs. prev_size" abort before the checkpoint was written; the
+// cause inside the libraries was not found.) The flag handler stays installed for threads that
+// existed before the training started (a test's own thread, say), which may still take the signal.
+class StopRequests {
+ public:
+  StopRequests() {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set_, &old_mask_);
+    g_stop_signal = 0;
+    old_int_ = std::signal(SIGINT, on_stop_signal);
+    old_term_ = std::signal(SIGTERM, on_stop_signal);
+  }
+  ~StopRequests() {
+    std::signal(SIGINT, old_int_);
+    std::signal(SIGTERM, old_term_);
+    pthread_sigmask(SIG_SETMASK, &old_mask_, nullptr);
+  }
+  StopRequests(const StopRequests&) = delete;
+  StopRequests& operator=(const StopRequests&) = delete;
+
+  /// Whether a stop was asked for (a pending signal is taken here; a system call, ~1 us).
+  bool requested() {
+    if (g_stop_signal == 0) {
+      const timespec now{0, 0};
+      const int sig = sigtimedwait(&set_, nullptr, &now);
+      if (sig > 0) g_stop_signal = sig;
+    }
+    return g_stop_signal != 0;
+  }
+
+ private:
+  sigset_t set_{}, old_mask_{};
+  void (*old_int_)(int) = SIG_DFL;
+  void (*old_term_)(int) = SIG_DFL;
+};
 
 std::string format_duration(double s) {
   if (!(s >= 0) || s > 1e7) return "--:--:--";
@@ -79,6 +126,7 @@ void save_checkpoint(const RunDir& run, const model::Agent& agent, const Trainer
 }  // namespace
 
 TrainResult run_train(const TrainOptions& given) {
+  StopRequests stop;  // first: the threads the env and the agent start inherit the blocked signals
   TrainOptions o = given;
   YAML::Node stored;
   if (!o.resume.empty()) {
@@ -169,9 +217,6 @@ TrainResult run_train(const TrainOptions& given) {
   if (!fs::exists(episodes_path))
     write_text_atomically(episodes_path.string(),
                           "env_step,seed,reward,success,route_completion,average_speed_kmh,steering_delta,acc_delta,length,termination\n");
-  g_stop_signal = 0;
-  auto old_int = std::signal(SIGINT, on_stop_signal);
-  auto old_term = std::signal(SIGTERM, on_stop_signal);
 
   TrainResult result;
   std::deque<double> recent_returns, recent_success;
@@ -217,14 +262,14 @@ TrainResult run_train(const TrainOptions& given) {
                   s.reward.std, 100.0 * s.success.mean, 100.0 * s.route_completion.mean, s.episodes);
   };
 
-  while (st.env_steps < o.steps && g_stop_signal == 0) {
+  while (st.env_steps < o.steps && !stop.requested()) {
     // one training episode on a training seed
     const uint64_t ep_seed = spec.train_seed_start + std::uniform_int_distribution<uint64_t>(0, spec.train_seed_count - 1)(seed_rng);
     auto obs = env.reset(ep_seed);
     agent->begin_episode();
     double ep_return = 0.0;
     bool ep_success = false;
-    while (st.env_steps < o.steps && g_stop_signal == 0) {
+    while (st.env_steps < o.steps && !stop.requested()) {
       model::ActOutput act = agent->act(obs, true);
       if (!act.action.is_finite()) {
         ++st.skipped;  // a non-finite action never reaches the env or the replay
@@ -300,11 +345,11 @@ TrainResult run_train(const TrainOptions& given) {
     }
     // evaluations and checkpoints happen between episodes; a stop signal skips the evaluation
     // (minutes of episodes) and goes straight to the checkpoint
-    if (st.env_steps >= st.next_eval && st.env_steps < o.steps && g_stop_signal == 0) {
+    if (st.env_steps >= st.next_eval && st.env_steps < o.steps && !stop.requested()) {
       run_evaluation();
       st.next_eval += o.eval_every > 0 ? o.eval_every : o.steps;
     }
-    if (st.env_steps >= st.next_checkpoint || g_stop_signal != 0) {
+    if (st.env_steps >= st.next_checkpoint || stop.requested()) {
       std::ostringstream rs;
       rs << seed_rng;
       st.seed_rng = rs.str();
@@ -312,14 +357,12 @@ TrainResult run_train(const TrainOptions& given) {
       while (st.next_checkpoint <= st.env_steps) st.next_checkpoint += o.checkpoint_every;
     }
   }
-  result.interrupted = g_stop_signal != 0;
+  result.interrupted = stop.requested();
   if (!result.interrupted) run_evaluation();
   std::ostringstream rs;
   rs << seed_rng;
   st.seed_rng = rs.str();
   save_checkpoint(run, *agent, st);
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
   if (o.progress && result.interrupted)
     std::printf("[train] interrupted at env step %lld: checkpoint written; continue with --resume %s\n", st.env_steps, o.out.c_str());
   result.env_steps = st.env_steps;

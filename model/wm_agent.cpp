@@ -346,9 +346,11 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   const auto post_feat = rssm->feat(states.post);  // [B, T, F]
   const auto dyn = free_bits(categorical_kl(states.post.logits.detach(), states.prior.logits), o.free_nats).mean();
   const auto rep = free_bits(categorical_kl(states.post.logits, states.prior.logits.detach()), o.free_nats).mean();
-  const auto rew = twohot_.loss(n.reward(post_feat), batch.reward).mean();
+  // per-row reward and continue losses [B, T]; terminal rows weighted by terminal_weight
+  const auto row_weight = 1.0 + (o.terminal_weight - 1.0) * batch.is_terminal;
+  const auto rew = (twohot_.loss(n.reward(post_feat), batch.reward) * row_weight).mean();
   const auto con_target = (1.0 - batch.is_terminal) * o.gamma;
-  const auto con = -Bernoulli{n.cont(post_feat).squeeze(-1)}.log_prob(con_target).mean();
+  const auto con = (-Bernoulli{n.cont(post_feat).squeeze(-1)}.log_prob(con_target) * row_weight).mean();
   auto wm = o.scale_dyn * dyn + o.scale_rep * rep + o.scale_rew * rew + o.scale_con * con;
   metric("wm/dyn", dyn);
   metric("wm/rep", rep);

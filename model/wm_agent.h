@@ -94,6 +94,13 @@ struct WorldModelOptions {
   double free_nats = 1.0;       ///< free bits per step (after summing over latents)
   double barlow_lambda = 5e-4;  ///< off-diagonal weight of the Barlow loss
 
+  /// Not DreamerV3's (1 = DreamerV3): the reward and continue losses of replay rows that end an
+  /// episode by termination (success, crash, out of road) count `terminal_weight` times as much
+  /// as the other rows (the mean over rows is kept, so the other rows' scale is unchanged). A
+  /// terminal is one row in ~100 on the driving task, and at CPU budgets the heads learn the base
+  /// rate but not the event: docs/learning-runs.md ("The end of the route") has the evidence.
+  double terminal_weight = 1.0;
+
   // loss scales
   double scale_rec = 1.0, scale_rew = 1.0, scale_con = 1.0, scale_dyn = 1.0, scale_rep = 0.1;
   double scale_barlow = 0.05, scale_policy = 1.0, scale_value = 1.0, scale_repval = 0.3;
@@ -145,6 +152,7 @@ struct WorldModelOptions {
     v("slowreg", o.slowreg);
     v("free_nats", o.free_nats);
     v("barlow_lambda", o.barlow_lambda);
+    v("terminal_weight", o.terminal_weight);
     v("scale_rec", o.scale_rec);
     v("scale_rew", o.scale_rew);
     v("scale_con", o.scale_con);

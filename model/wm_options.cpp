@@ -60,6 +60,7 @@ void WorldModelOptions::validate() const {
   need(retnorm_rate > 0 && retnorm_rate <= 1 && slow_rate > 0 && slow_rate <= 1 && slow_every >= 1,
        "retnorm_rate and slow_rate must be in (0, 1], slow_every >= 1");
   need(free_nats >= 0 && barlow_lambda >= 0, "free_nats and barlow_lambda must be >= 0");
+  need(terminal_weight >= 1, "terminal_weight must be >= 1 (1 = DreamerV3)");
   need(device == "cpu" || device == "cuda", "device must be 'cpu' or 'cuda', got '" + device + "'");
 }
 

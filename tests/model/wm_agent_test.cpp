@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -272,6 +273,52 @@ TEST(WmAgent, ActorGradOptionIsChecked) {
   auto o = tiny_options();
   o.actor_grad = "backprop";
   EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
+// the value of metric `name` in a loss result
+double metric_of(const WorldModelLosses& l, const std::string& name) {
+  for (const auto& m : l.metrics)
+    if (m.name == name) return m.value;
+  ADD_FAILURE() << "no metric " << name;
+  return 0.0;
+}
+
+TEST(WmAgent, TerminalWeightScalesTheRewardAndContinueLossOfTerminalRowsOnly) {
+  // agents made and driven alike (the global torch generator reseeded for each) hold the same
+  // weights and generator state; one batch is scored by each
+  std::vector<std::unique_ptr<WorldModelAgent>> agents;
+  for (double w : {1.0, 2.0, 5.0}) {
+    auto o = tiny_options();
+    o.terminal_weight = w;
+    torch::manual_seed(11);
+    agents.push_back(std::make_unique<WorldModelAgent>(tiny_spec(), o));
+    drive(agents.back().get(), 60, 7, 3);
+  }
+  auto batch = agents[0]->replay().sample(4, 8, torch::kCPU);
+  ASSERT_GT(batch.is_terminal.sum().item<double>(), 0.0);
+  std::vector<double> rew, con, dyn;
+  for (auto& a : agents) {
+    torch::manual_seed(23);  // compute_losses outside train_step samples from the global generator
+    const auto l = a->compute_losses(batch);
+    rew.push_back(metric_of(l, "wm/reward"));
+    con.push_back(metric_of(l, "wm/continue"));
+    dyn.push_back(metric_of(l, "wm/dyn"));
+  }
+  // the losses are linear in the weight: L(w) = L(1) + (w - 1) * (terminal rows' loss) / rows
+  EXPECT_GT(rew[1], rew[0]);
+  EXPECT_GT(con[1], con[0]);
+  EXPECT_NEAR(rew[2] - rew[0], 4.0 * (rew[1] - rew[0]), 1e-4 * std::abs(rew[2]));
+  EXPECT_NEAR(con[2] - con[0], 4.0 * (con[1] - con[0]), 1e-4 * std::abs(con[2]));
+  EXPECT_DOUBLE_EQ(dyn[1], dyn[0]);  // the other world-model terms are untouched
+  // a batch without terminal rows scores the same under every weight
+  batch.is_terminal.zero_();
+  torch::manual_seed(23);
+  const double heavy = metric_of(agents[2]->compute_losses(batch), "wm/reward");
+  torch::manual_seed(23);
+  EXPECT_DOUBLE_EQ(heavy, metric_of(agents[0]->compute_losses(batch), "wm/reward"));
+  auto bad = tiny_options();
+  bad.terminal_weight = 0.5;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
 // the largest |change| of one update over a group of tensors
