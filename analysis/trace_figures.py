@@ -1,15 +1,16 @@
 #!/usr/bin/python3
 """Figures of closed-loop episodes from a per-step trace (`lidarad eval --trace FILE`):
 
-    /usr/bin/python3 -m analysis.trace_figures TRACE.csv [--net NET.xml] [--dest DIR] [--seeds S ...]
-                     [--cell 0.05] [--max-k 5]
+    /usr/bin/python3 -m analysis.trace_figures TRACE.csv [--net NET.xml] [--traffic TRAFFIC.csv]
+                     [--dest DIR] [--seeds S ...] [--cell 0.05] [--max-k 5]
 
 writes, as PNG, PDF and SVG (text kept as text), into DIR (default: beside the trace):
   control_profiles   throttle/brake, steering (normalised commands, [-1, 1]) and speed (km/h)
                      against time (s, 0.1 s per env step), one line per episode
   trajectories       the ego's path in the world frame (m), coloured by speed, over the lanes of
                      NET (a SUMO net: `lidarad scenarios show FILE --seeds S` prints the one of a
-                     seed; without --net the lanes are left out)
+                     seed; without --net the lanes are left out) and, with --traffic (the CSV
+                     of `lidarad eval --trace-traffic`), the paths of the background vehicles
   compactness        residual-action compactness (below): the cells the absolute commands and
                      their residuals occupy, and the ratio against the chain length K
 and prints the compactness table.
@@ -148,10 +149,38 @@ def lanes(net_path: Optional[str]):
     return [np.array(lane.getShape()) for edge in net.getEdges(withInternal=True) for lane in edge.getLanes()]
 
 
-def trajectories(episodes, dest: Path, net_path: Optional[str]) -> List[Path]:
+def read_traffic(path, seeds) -> Dict[tuple, np.ndarray]:
+    """The background vehicles' paths of a `lidarad eval --trace-traffic` CSV, by (seed, vehicle):
+    [N, 2] world positions (m) in step order, for the episodes in `seeds`."""
+    path = Path(path)
+    try:
+        f = path.open(newline="")
+    except OSError as e:
+        raise TraceError(f"{path}: cannot read the traffic trace ({e.strerror})") from None
+    paths: Dict[tuple, list] = {}
+    with f:
+        reader = csv.DictReader(f)
+        missing = [c for c in ("seed", "step", "vehicle", "x_m", "y_m") if c not in (reader.fieldnames or [])]
+        if missing:
+            raise TraceError(f"{path}:1: not a lidarad eval --trace-traffic file: no column(s) {', '.join(missing)}")
+        for row in reader:
+            try:
+                key = (int(row["seed"]), int(row["vehicle"]))
+                paths.setdefault(key, []).append((int(row["step"]), float(row["x_m"]), float(row["y_m"])))
+            except (TypeError, ValueError):
+                raise TraceError(f"{path}:{reader.line_num}: expected numbers in seed, step, vehicle, x_m, y_m") from None
+    return {k: np.array([(x, y) for _, x, y in sorted(v)]) for k, v in paths.items() if k[0] in seeds}
+
+
+def trajectories(episodes, dest: Path, net_path: Optional[str], traffic=None) -> List[Path]:
     fig, ax = plt.subplots(figsize=(7, 6))
     for shape in lanes(net_path):
         ax.plot(shape[:, 0], shape[:, 1], color="0.8", lw=3, solid_capstyle="round", zorder=1)
+    for i, p in enumerate((traffic or {}).values()):
+        ax.plot(p[:, 0], p[:, 1], color="tab:red", lw=0.6, alpha=0.5, zorder=2, label="traffic" if i == 0 else None)
+        ax.plot(p[-1, 0], p[-1, 1], "s", color="tab:red", ms=2, alpha=0.6, zorder=2)
+    if traffic:
+        ax.legend(fontsize=7, loc="upper right")
     vmax = max(float(e["speed_kmh"].max()) for e in episodes.values()) or 1.0
     sc = None
     for seed, e in sorted(episodes.items()):
@@ -192,6 +221,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python3 -m analysis.trace_figures", description=__doc__.split("\n\n")[0])
     ap.add_argument("trace", help="per-step trace CSV of lidarad eval --trace")
     ap.add_argument("--net", help="SUMO net whose lanes are drawn under the trajectories")
+    ap.add_argument("--traffic", help="background vehicles of lidarad eval --trace-traffic, drawn under the trajectories")
     ap.add_argument("--dest", help="folder for the figures (default: the trace's folder)")
     ap.add_argument("--seeds", type=int, nargs="+", help="episodes to draw (default: all)")
     ap.add_argument("--cell", type=float, default=0.05, help="cell size of the compactness grid, command units (default 0.05)")
@@ -209,7 +239,8 @@ def main(argv=None) -> int:
             episodes = {s: episodes[s] for s in a.seeds}
         dest = Path(a.dest) if a.dest else Path(a.trace).resolve().parent
         rows = compactness(episodes, a.cell, a.max_k)
-        written = control_profiles(episodes, dest) + trajectories(episodes, dest, a.net)
+        traffic = read_traffic(a.traffic, set(episodes)) if a.traffic else None
+        written = control_profiles(episodes, dest) + trajectories(episodes, dest, a.net, traffic)
         written += compactness_figure(episodes, rows, a.cell, dest)
     except TraceError as err:
         print(f"analysis.trace_figures: {err}", file=sys.stderr)

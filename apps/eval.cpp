@@ -96,6 +96,20 @@ std::string trace_csv_row(const EvalStep& s) {
   return row + "\n";
 }
 
+std::string trace_traffic_csv_header() { return "seed,step,vehicle,x_m,y_m,heading_rad,speed_kmh,length_m,width_m\n"; }
+
+std::string trace_traffic_csv_rows(const EvalStep& s) {
+  std::string rows;
+  char buf[256];
+  for (const auto& v : s.state->vehicles) {
+    std::snprintf(buf, sizeof(buf), "%llu,%d,%d,%.4f,%.4f,%.5f,%.3f,%.3f,%.3f\n", static_cast<unsigned long long>(s.seed),
+                  s.result->info.step, v.handle.index, v.box.center.x(), v.box.center.y(), v.box.heading, 3.6 * v.speed,
+                  v.box.length, v.box.width);
+    rows += buf;
+  }
+  return rows;
+}
+
 std::string trace_obs_csv_row(uint64_t seed, int step, const std::vector<float>& obs) {
   std::string row = std::to_string(seed) + "," + std::to_string(step);
   char buf[32];
@@ -209,6 +223,17 @@ EvalResult run_eval(const EvalOptions& o) {
       obs_rows += trace_obs_csv_row(s.seed, s.result->info.step, s.result->obs);
     };
   }
+  std::ofstream trace_traffic;
+  std::string traffic_rows;
+  if (!o.trace_traffic.empty()) {
+    trace_traffic.open(o.trace_traffic, std::ios::trunc);
+    if (!trace_traffic) throw InputError(o.trace_traffic + ": cannot write the traffic trace file");
+    trace_traffic << trace_traffic_csv_header();
+    on_step = [&traffic_rows, inner = on_step](const EvalStep& s) {
+      if (inner) inner(s);
+      traffic_rows += trace_traffic_csv_rows(s);
+    };
+  }
   // the bird's-eye video: a frame after each reset and after each step
   std::unique_ptr<BevVideo> video;
   if (!o.video.empty()) {
@@ -237,6 +262,10 @@ EvalResult run_eval(const EvalOptions& o) {
     if (trace_obs.is_open()) {
       trace_obs << obs_rows << std::flush;
       obs_rows.clear();
+    }
+    if (trace_traffic.is_open()) {
+      trace_traffic << traffic_rows << std::flush;
+      traffic_rows.clear();
     }
     if (!o.out.empty()) write_text_atomically(RunDir(o.out).episodes(), episodes_csv(done));
     if (o.progress) {

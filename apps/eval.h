@@ -41,6 +41,11 @@ struct EvalOptions {
   /// obs[0..258] with 9 significant digits, which gives back each float32 exactly. For bit-exact
   /// comparisons (the Python binding's tests); appended as the episodes finish.
   std::string trace_obs;
+  /// Per-step traffic CSV ("" = none): after each step, one row per background vehicle the env
+  /// sees (within its context radius): seed, step, vehicle (the backend's insertion index, stable
+  /// within an episode; -1 for one it did not insert), centre x, y (m, world frame), heading (rad,
+  /// CCW from +x), speed (km/h), length and width (m). Appended as the episodes finish.
+  std::string trace_traffic;
 };
 
 /// One step of an evaluation, as the per-step callback of evaluate() sees it.
@@ -71,6 +76,9 @@ EvalResult evaluate(cosim::DrivingEnv& env, Policy& policy, const std::vector<ui
 /// The header and one row of the per-step trace CSV (EvalOptions::trace).
 std::string trace_csv_header();
 std::string trace_csv_row(const EvalStep& step);
+/// The header and the rows of one step of the traffic CSV (EvalOptions::trace_traffic).
+std::string trace_traffic_csv_header();
+std::string trace_traffic_csv_rows(const EvalStep& step);
 /// One row of the observation CSV (EvalOptions::trace_obs): seed, step, every observation entry.
 std::string trace_obs_csv_row(uint64_t seed, int step, const std::vector<float>& obs);
 

@@ -98,6 +98,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   ev->add_option("--trace-obs", eval.trace_obs,
                  "write every observation (reset and each step, all entries, float32-exact) as CSV to FILE");
+  ev->add_option("--trace-traffic", eval.trace_traffic,
+                 "write the background vehicles the env sees after each step (pose, speed, size) as CSV to FILE");
   add_env_options(ev, &eval.env, &eval_backend);
 
 #ifdef LIDARAD_WITH_MODEL

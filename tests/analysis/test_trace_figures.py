@@ -1,6 +1,7 @@
 """Tests analysis/trace_figures.py: the compactness counts on hand-made command sequences (exact
-cell counts), the figures of a real `lidarad eval --trace` of IDM+MOBIL with the lanes of its SUMO
-net (read back from the SVG text: titles and axis labels), and bad traces refused with file:line."""
+cell counts), the figures of a real `lidarad eval --trace` of IDM+MOBIL in traffic with the lanes
+of its SUMO net and the vehicles of `--trace-traffic` (read back from the SVG text: titles, axis
+labels, legend), and bad traces refused with file:line."""
 import os
 import subprocess
 import sys
@@ -69,6 +70,12 @@ class BadTraces(unittest.TestCase):
         rc, err = self.run_main(HEADER)
         self.assertEqual(rc, 2)
         self.assertIn("holds no steps", err)
+        with tempfile.TemporaryDirectory() as d:
+            bad = Path(d) / "traffic.csv"
+            bad.write_text("seed,step,vehicle,x_m,y_m\n1,1,0,2.0,oops\n")
+            rc, err = self.run_main(HEADER + "1,1,0,0,0,5,0.1,0,0,0,0,none\n1,2,0,0,0,5,0.1,0,0,0,0,none\n", "--traffic", str(bad))
+            self.assertEqual(rc, 2)
+            self.assertIn("traffic.csv:2: expected numbers", err)
 
 
 @unittest.skipUnless(Path(LIDARAD_BIN).is_file(), f"{LIDARAD_BIN} not built")
@@ -77,18 +84,21 @@ class RealTrace(unittest.TestCase):
         env = dict(os.environ, SUMO_HOME=os.environ.get("SUMO_HOME", "/usr/share/sumo"))
         scenario = str(SOURCE_DIR / "scenarios" / "straight.yaml")
         with tempfile.TemporaryDirectory() as d:
-            trace = Path(d) / "trace.csv"
-            subprocess.run([LIDARAD_BIN, "eval", "--policy", "idm-mobil", "--scenario", scenario, "--density", "0",
-                            "--episodes", "1", "--trace", str(trace)], check=True, env=env, capture_output=True)
+            trace, traffic = Path(d) / "trace.csv", Path(d) / "traffic.csv"
+            subprocess.run([LIDARAD_BIN, "eval", "--policy", "idm-mobil", "--scenario", scenario, "--density", "0.3",
+                            "--episodes", "1", "--trace", str(trace), "--trace-traffic", str(traffic)], check=True, env=env,
+                           capture_output=True)
             shown = subprocess.run([LIDARAD_BIN, "scenarios", "show", scenario, "--seeds", "10000"], check=True, env=env,
                                    capture_output=True, text=True).stdout
             net = next(line.split(" net ", 1)[1].strip() for line in shown.splitlines() if " net " in line)
-            r = subprocess.run([sys.executable, "-m", "analysis.trace_figures", str(trace), "--net", net, "--dest", d],
+            self.assertTrue(tf.read_traffic(traffic, {10000}), "no background vehicle in the traffic trace")
+            r = subprocess.run([sys.executable, "-m", "analysis.trace_figures", str(trace), "--net", net, "--traffic",
+                                str(traffic), "--dest", d],
                                cwd=SOURCE_DIR, capture_output=True, text=True)
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertIn("| 1 |", r.stdout)  # the compactness table
             for name, texts in (("control_profiles", ["Control profiles", "time (s)", "steering", "speed (km/h)"]),
-                                ("trajectories", ["bird's-eye view", "x (m)", "y (m)", "speed (km/h)"]),
+                                ("trajectories", ["bird's-eye view", "x (m)", "y (m)", "speed (km/h)", "traffic"]),
                                 ("compactness", ["chain length K (steps)", "absolute / residual cells"])):
                 for fmt in tf.FORMATS:
                     self.assertGreater((Path(d) / f"{name}.{fmt}").stat().st_size, 0, f"{name}.{fmt}")

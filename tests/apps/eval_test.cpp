@@ -1,11 +1,13 @@
 // Tests apps/eval.cpp: `lidarad eval` writes its run directory; bad input writes nothing.
 #include "apps/eval.h"
 
+#include <cmath>
 #include <filesystem>
-#include <map>
-#include <vector>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -77,6 +79,54 @@ TEST(Eval, TraceHasOneRowPerStepThatMatchesTheEpisodes) {
     EXPECT_NEAR(reward[std::to_string(e.seed)], e.reward, 1e-3);
   }
   EXPECT_EQ(last_reason, cosim::to_string(r.episodes.back().reason));
+}
+
+TEST(Eval, TrafficTraceListsTheVehiclesOfEveryStepOfTheTrace) {
+  const std::string dir = testing::temp_dir("eval-traffic");
+  auto o = options("");
+  o.density = 0.3;
+  o.trace = dir + "/trace.csv";
+  o.trace_traffic = dir + "/traffic.csv";
+  run_eval(o);
+  std::set<std::pair<std::string, int>> steps;  // (seed, step) of the ego trace
+  std::map<std::pair<std::string, int>, std::pair<double, double>> ego;
+  {
+    std::ifstream csv(o.trace);
+    std::string line;
+    std::getline(csv, line);
+    while (std::getline(csv, line)) {
+      std::stringstream ss(line);
+      std::vector<std::string> f;
+      for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+      steps.insert({f[0], std::stoi(f[1])});
+      ego[{f[0], std::stoi(f[1])}] = {std::stod(f[2]), std::stod(f[3])};
+    }
+  }
+  std::ifstream csv(o.trace_traffic);
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "seed,step,vehicle,x_m,y_m,heading_rad,speed_kmh,length_m,width_m");
+  int rows = 0;
+  std::set<int> vehicles;
+  const double radius = cosim::EnvOptions{}.context_radius;
+  while (std::getline(csv, line)) {
+    std::stringstream ss(line);
+    std::vector<std::string> f;
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 9u) << line;
+    const std::pair<std::string, int> key{f[0], std::stoi(f[1])};
+    ASSERT_TRUE(steps.count(key)) << "a traffic row at a step the trace does not have: " << line;
+    vehicles.insert(std::stoi(f[2]));
+    const double dx = std::stod(f[3]) - ego[key].first, dy = std::stod(f[4]) - ego[key].second;
+    EXPECT_LE(std::hypot(dx, dy), radius + 1e-3) << line;  // only what the env sees
+    EXPECT_GE(std::stod(f[6]), 0.0) << line;
+    EXPECT_GT(std::stod(f[7]), 0.0) << line;
+    EXPECT_GT(std::stod(f[8]), 0.0) << line;
+    ++rows;
+  }
+  EXPECT_GT(rows, 0);
+  EXPECT_GE(vehicles.size(), 2u);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Eval, BadInputWritesNothing) {
