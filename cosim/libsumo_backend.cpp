@@ -13,6 +13,7 @@ struct LibsumoApi {
   using Route = libsumo::Route;
   using Edge = libsumo::Edge;
   using Lane = libsumo::Lane;
+  using GUI = libsumo::GUI;
   static constexpr BackendKind kKind = BackendKind::kLibsumo;
 };
 

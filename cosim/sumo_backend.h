@@ -23,6 +23,7 @@ namespace lidarad::cosim {
 namespace {
 
 constexpr const char* kEgoId = "ego";
+constexpr const char* kGuiView = "View #0";  // sumo-gui's first view (SUMO's DEFAULT_VIEW)
 constexpr const char* kBackgroundPrefix = "bg";
 constexpr const char* kRoutePrefix = "route";
 // m: how far moveToXY searches for a lane (SUMO default 100 m, which costs ~0.4 ms a call)
@@ -84,8 +85,11 @@ class SumoBackend final : public TrafficBackend {
   int background_count() const override { return background_count_; }
   int server_pid() const override { return server_pid_; }
   int server_port() const override { return port_; }
+  GuiView gui_view() const override;
 
  private:
+  // with the GUI: colour the ego, zoom onto it and follow it (once per start, when it is in the net)
+  void set_gui_view();
   // SUMO errors become BackendError naming what we were doing (and the server, for TraCI)
   [[noreturn]] void fail(const std::string& what, const std::exception& e) const;
   void select() const;
@@ -101,6 +105,7 @@ class SumoBackend final : public TrafficBackend {
   bool running_ = false;
   bool ego_added_ = false;
   bool ego_present_ = false;
+  bool gui_view_set_ = false;
   std::string ego_route_;
   std::string ego_type_;
   int next_handle_ = 0;
@@ -171,6 +176,7 @@ void SumoBackend<Api>::start(const SumoStartOptions& options) {
   if (running_ && !reload) close();
   options_ = options;
   ego_added_ = ego_present_ = false;
+  gui_view_set_ = false;
   time_cache_ = 0.0;
   kinematic_route_added_ = false;
   sizes_.clear();
@@ -228,11 +234,15 @@ void SumoBackend<Api>::launch(const SumoStartOptions& options) {
     if (options.gui) {
       args.push_back("--start");
       args.push_back("--quit-on-end");
+      args.push_back("--window-size");
+      args.push_back(std::to_string(options.gui_width_px) + "," + std::to_string(options.gui_height_px));
     }
     server_log_ = make_temp_path("lidarad-sumo-" + std::to_string(port_) + ".log");
     server_pid_ = spawn_process(args, server_log_);
-    // retry the connection until the server listens; give up early if it exited
-    for (int attempt = 0;; ++attempt) {
+    // retry the connection until the server listens (sumo-gui on a loaded machine takes seconds);
+    // give up early if it exited
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(options.gui ? 60 : 20);
+    for (;;) {
       if (!process_alive(server_pid_)) {
         const int pid = server_pid_;
         server_pid_ = -1;
@@ -243,7 +253,7 @@ void SumoBackend<Api>::launch(const SumoStartOptions& options) {
         Api::Simulation::init(port_, 0, "localhost", label_);
         break;
       } catch (const std::exception& e) {
-        if (attempt > 200) fail("could not connect to the SUMO server", e);
+        if (std::chrono::steady_clock::now() > deadline) fail("could not connect to the SUMO server", e);
         std::this_thread::sleep_for(std::chrono::milliseconds(25));
       }
     }
@@ -469,6 +479,50 @@ void SumoBackend<Api>::add_ego(RouteHandle route, const std::string& type_id, in
 }
 
 template <typename Api>
+void SumoBackend<Api>::set_gui_view() {
+  if constexpr (Api::kKind == BackendKind::kTraci) {
+    // the ego is known to SUMO once inserted (the step after add_ego); until then try again later
+    try {
+      Api::Vehicle::getRouteIndex(kEgoId);
+    } catch (const libsumo::FatalTraCIError& e) {
+      fail("SUMO connection lost while setting up the GUI view", e);
+    } catch (const std::exception&) {
+      return;
+    }
+    try {
+      Api::Vehicle::setColor(kEgoId, libsumo::TraCIColor(230, 30, 30, 255));
+      Api::GUI::setZoom(kGuiView, options_.gui_zoom);
+      Api::GUI::trackVehicle(kGuiView, kEgoId);
+    } catch (const std::exception& e) {
+      fail("could not set up the GUI view (zoom, follow the ego)", e);
+    }
+    gui_view_set_ = true;
+  }
+}
+
+template <typename Api>
+GuiView SumoBackend<Api>::gui_view() const {
+  GuiView v;
+  if constexpr (Api::kKind == BackendKind::kTraci) {
+    if (!options_.gui || !running_) return v;
+    select();
+    try {
+      v.has_view = Api::GUI::hasView(kGuiView);
+      if (!v.has_view) return v;
+      v.zoom = Api::GUI::getZoom(kGuiView);
+      v.tracked = Api::GUI::getTrackedVehicle(kGuiView);
+      if (ego_added_) {
+        const auto c = Api::Vehicle::getColor(kEgoId);
+        v.ego_rgba = {c.r, c.g, c.b, c.a};
+      }
+    } catch (const std::exception& e) {
+      fail("could not read the GUI view", e);
+    }
+  }
+  return v;
+}
+
+template <typename Api>
 bool SumoBackend<Api>::move_ego(const Pose2& centre, double speed, double length) {
   if (!ego_added_) throw BackendError("move_ego called before add_ego");
   const double fx = centre.x + 0.5 * length * std::cos(centre.heading);
@@ -495,6 +549,7 @@ bool SumoBackend<Api>::move_ego(const Pose2& centre, double speed, double length
       }
     }
   }
+  if (options_.gui && !gui_view_set_) set_gui_view();
   try {
     Api::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 1, kMatchThreshold);
     Api::Vehicle::setSpeed(kEgoId, std::max(0.0, speed));

@@ -14,6 +14,7 @@ struct TraciApi {
   using Route = libtraci::Route;
   using Edge = libtraci::Edge;
   using Lane = libtraci::Lane;
+  using GUI = libtraci::GUI;
   static constexpr BackendKind kKind = BackendKind::kTraci;
 };
 

@@ -5,6 +5,7 @@
 // from +x (east), metres and m/s.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -33,6 +34,11 @@ struct SumoStartOptions {
   int attach_port = 0;             ///< TraCI only: > 0 attaches to a server already listening here
   int server_port = 0;             ///< TraCI only: port for a server we start; 0 = a free port
   std::string sumo_binary;         ///< TraCI only: server binary; empty = `sumo` / `sumo-gui`
+  /// With `gui`: the window's size (px) and the view's zoom (SUMO's percentage; 100 fits a
+  /// ~1 km net, 1500 shows ~80 m across, the context radius) once the ego is in the network; the
+  /// view then follows the ego, which is drawn in red.
+  int gui_width_px = 1280, gui_height_px = 960;
+  double gui_zoom = 1500.0;
   double context_radius = 80.0;    ///< m, radius around the ego within which vehicles are reported
   /// s, SUMO --lanechange.duration: how long a background car takes to move into the next lane;
   /// 0 = in one step. SUMO keeps the ego on one lane's centre line even while its body straddles
@@ -40,6 +46,14 @@ struct SumoStartOptions {
   /// 1, 2 and 3 s were measured and lose as many IDM+MOBIL episodes on other seeds as they win.
   double lane_change_duration = 0.0;
   std::vector<std::string> extra_args;  ///< appended to SUMO's command line
+};
+
+/// The live view of SUMO's GUI (TrafficBackend::gui_view).
+struct GuiView {
+  bool has_view = false;    ///< a GUI view exists
+  double zoom = 0.0;        ///< SUMO's zoom, %
+  std::string tracked;      ///< the vehicle the view follows ("" = none)
+  std::array<int, 4> ego_rgba{};  ///< the ego's colour
 };
 
 /// A SUMO vehicle type (size and IDM parameters; car-following is IDM, lane changing LC2013).
@@ -158,6 +172,9 @@ class TrafficBackend {
   virtual int server_pid() const { return -1; }
   /// Port of the TraCI connection, or -1.
   virtual int server_port() const { return -1; }
+  /// What the live view (SUMO's GUI, SumoStartOptions::gui) shows, read back from the server; a
+  /// backend without a GUI returns the default (has_view false).
+  virtual GuiView gui_view() const { return {}; }
 };
 
 /// Creates a backend of `kind`. A second live libsumo backend in one process is an error.

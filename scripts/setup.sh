@@ -17,6 +17,7 @@ PACKAGES=(
   python-osmnx-doc bzip2  # real OSM test nets (tests/data/MANIFEST.md)
   python3-dev pybind11-dev python3-pybind11
   python3-yaml openmpi-bin  # the experiment layer (analysis/): experiment files, mpirun
+  xvfb  # a virtual display for the test of the live view (sumo-gui)
 )
 
 missing=()

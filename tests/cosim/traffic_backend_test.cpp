@@ -8,8 +8,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -205,6 +209,61 @@ TEST(TrafficBackend, EgoDroppedBySumoIsInsertedAgain) {
   backend->move_ego(Pose2{100.5, -1.75, 0.0}, 5.0, 4.515);
   backend->step();
   EXPECT_TRUE(backend->ego_in_network());
+}
+
+// The live view (sumo-gui over TraCI) opens at the asked size, zoomed onto the ego, follows it and
+// draws it in red. sumo-gui needs an X display: the test starts its own Xvfb (package xvfb), and
+// is skipped outside CI when there is none (in CI a missing Xvfb is a failure).
+TEST(TrafficBackend, GuiViewZoomsOntoTheEgoAndFollowsIt) {
+  const std::string xvfb = find_executable("Xvfb");
+  const std::string gui = find_executable("sumo-gui");
+  if (xvfb.empty() || gui.empty()) {
+    if (std::getenv("CI")) FAIL() << "CI needs Xvfb and sumo-gui for the GUI test (packages xvfb, sumo)";
+    GTEST_SKIP() << "no Xvfb or sumo-gui on PATH (install xvfb to run the GUI test)";
+  }
+  // a display number no server holds (no lock file), from 90 + pid % 100 on
+  int number = 90 + getpid() % 100;
+  while (std::filesystem::exists("/tmp/.X" + std::to_string(number) + "-lock")) ++number;
+  const std::string display = ":" + std::to_string(number);
+  struct Server {
+    int pid;
+    ~Server() { stop_process(pid); }  // also when an assertion ends the test early
+  } const x{spawn_process({xvfb, display, "-screen", "0", "1600x1200x24", "-nolisten", "tcp"}, make_temp_path("xvfb.log"))};
+  // the display is up once its socket exists
+  const std::string socket = "/tmp/.X11-unix/X" + std::to_string(number);
+  for (int k = 0; k < 600 && !std::filesystem::exists(socket); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(std::filesystem::exists(socket)) << "Xvfb " << display << " did not start";
+  const char* old_display = std::getenv("DISPLAY");
+  const std::string kept = old_display ? old_display : "";
+  setenv("DISPLAY", display.c_str(), 1);
+  {
+    auto backend = make_traffic_backend(BackendKind::kTraci);
+    auto o = straight_options();
+    o.net_file = testing::net_path("single_lane");
+    o.gui = true;
+    o.gui_width_px = 1000;
+    o.gui_height_px = 800;
+    o.gui_zoom = 1200.0;
+    backend->start(o);
+    VehicleTypeSpec ego_type;
+    ego_type.id = "ego_type";
+    backend->add_vehicle_type(ego_type);
+    const auto route = backend->add_route({"ab"});
+    backend->add_ego(route, "ego_type", 0, 10.0, 0.0);
+    EXPECT_EQ(backend->gui_view().tracked, "");  // not yet: the ego enters the net at the next step
+    for (int k = 0; k < 5; ++k) {
+      backend->move_ego(Pose2{20.0 + k, -1.75, 0.0}, 10.0, 4.515);
+      backend->step();
+    }
+    const GuiView v = backend->gui_view();
+    EXPECT_TRUE(v.has_view);
+    EXPECT_NEAR(v.zoom, 1200.0, 1.0);
+    EXPECT_EQ(v.tracked, "ego");
+    EXPECT_EQ(v.ego_rgba, (std::array<int, 4>{230, 30, 30, 255}));
+    backend->close();
+  }
+  if (old_display) setenv("DISPLAY", kept.c_str(), 1);
+  else unsetenv("DISPLAY");
 }
 
 TEST(TrafficBackend, UnsetLanePositionAndSpeedAreSumosDefaultsAndForeignHandlesAreRefused) {
