@@ -32,6 +32,14 @@ SumoStartOptions straight_options(unsigned long long seed = 1) {
   return o;
 }
 
+// an ego of the default vehicle type on edge "ab" (single_lane net), lane 0, `pos` m along, at rest
+void add_ego_on_ab(TrafficBackend* backend, double pos) {
+  VehicleTypeSpec ego_type;
+  ego_type.id = "ego_type";
+  backend->add_vehicle_type(ego_type);
+  backend->add_ego(backend->add_route({"ab"}), "ego_type", 0, pos, 0.0);
+}
+
 // A follower approaching a stopped ego on a one-lane road brakes and stops behind it (SUMO sees
 // the ego placed by moveToXY).
 void follower_brakes_behind_stopped_ego(BackendKind kind) {
@@ -192,10 +200,7 @@ TEST(TrafficBackend, EgoDroppedBySumoIsInsertedAgain) {
   auto o = straight_options();
   o.net_file = testing::net_path("single_lane");
   backend->start(o);
-  VehicleTypeSpec ego_type;
-  ego_type.id = "ego_type";
-  backend->add_vehicle_type(ego_type);
-  backend->add_ego(backend->add_route({"ab"}), "ego_type", 0, 10.0, 0.0);
+  add_ego_on_ab(backend.get(), 10.0);
   backend->step();
   ASSERT_TRUE(backend->ego_in_network());
   // place it near the end of its one-edge route at speed and let SUMO move it: it arrives and
@@ -245,11 +250,7 @@ TEST(TrafficBackend, GuiViewZoomsOntoTheEgoAndFollowsIt) {
     o.gui_height_px = 800;
     o.gui_zoom = 1200.0;
     backend->start(o);
-    VehicleTypeSpec ego_type;
-    ego_type.id = "ego_type";
-    backend->add_vehicle_type(ego_type);
-    const auto route = backend->add_route({"ab"});
-    backend->add_ego(route, "ego_type", 0, 10.0, 0.0);
+    add_ego_on_ab(backend.get(), 10.0);
     EXPECT_EQ(backend->gui_view().tracked, "");  // not yet: the ego enters the net at the next step
     for (int k = 0; k < 5; ++k) {
       backend->move_ego(Pose2{20.0 + k, -1.75, 0.0}, 10.0, 4.515);
