@@ -38,7 +38,7 @@ extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 // runs the training, and so in every thread it starts (SUMO's, LibTorch's, OpenBLAS's), and polled
 // between env steps with sigtimedwait: no handler interrupts a libsumo or LibTorch call, and no
 // system call of another thread is cut short by the signal. (With only an asynchronous handler,
-// SIGINT at a random moment ended 1 of 6 small runs and one 28k-step run with glibc's "free():
+// SIGINT at a random moment ended 1 of 5 small runs and one 28k-step run with glibc's "free():
 // invalid pointer" / "corrupted size vs. prev_size" abort before the checkpoint was written; the
 // cause inside the libraries was not found.) The flag handler stays installed for threads that
 // existed before the training started (a test's own thread, say), which may still take the signal.
