@@ -491,7 +491,11 @@ void SumoBackend<Api>::set_gui_view() {
     }
     try {
       Api::Vehicle::setColor(kEgoId, libsumo::TraCIColor(230, 30, 30, 255));
-      Api::GUI::setZoom(kGuiView, options_.gui_zoom);
+      // the width of road around the ego (a flat box: SUMO fits the box into the drawing area,
+      // whose aspect the toolbars change, so the width binds), then follow it
+      const auto p = Api::Vehicle::getPosition(kEgoId);
+      const double hw = 0.5 * options_.gui_view_width_m, hh = 0.25 * hw;
+      Api::GUI::setBoundary(kGuiView, p.x - hw, p.y - hh, p.x + hw, p.y + hh);
       Api::GUI::trackVehicle(kGuiView, kEgoId);
     } catch (const std::exception& e) {
       fail("could not set up the GUI view (zoom, follow the ego)", e);
@@ -510,6 +514,8 @@ GuiView SumoBackend<Api>::gui_view() const {
       v.has_view = Api::GUI::hasView(kGuiView);
       if (!v.has_view) return v;
       v.zoom = Api::GUI::getZoom(kGuiView);
+      const auto b = Api::GUI::getBoundary(kGuiView);
+      if (b.value.size() == 2) v.width_m = b.value[1].x - b.value[0].x;
       v.tracked = Api::GUI::getTrackedVehicle(kGuiView);
       if (ego_added_) {
         const auto c = Api::Vehicle::getColor(kEgoId);

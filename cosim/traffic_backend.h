@@ -34,11 +34,11 @@ struct SumoStartOptions {
   int attach_port = 0;             ///< TraCI only: > 0 attaches to a server already listening here
   int server_port = 0;             ///< TraCI only: port for a server we start; 0 = a free port
   std::string sumo_binary;         ///< TraCI only: server binary; empty = `sumo` / `sumo-gui`
-  /// With `gui`: the window's size (px) and the view's zoom (SUMO's percentage; 100 fits a
-  /// ~1 km net, 1500 shows ~80 m across, the context radius) once the ego is in the network; the
-  /// view then follows the ego, which is drawn in red.
+  /// With `gui`: the window's size (px), and the width of road the view shows (m) once the ego is
+  /// in the network (SUMO's zoom is relative to the whole net, so the view is set by its extent
+  /// around the ego instead); the view then follows the ego, which is drawn in red.
   int gui_width_px = 1280, gui_height_px = 960;
-  double gui_zoom = 1500.0;
+  double gui_view_width_m = 120.0;
   double context_radius = 80.0;    ///< m, radius around the ego within which vehicles are reported
   /// s, SUMO --lanechange.duration: how long a background car takes to move into the next lane;
   /// 0 = in one step. SUMO keeps the ego on one lane's centre line even while its body straddles
@@ -51,7 +51,8 @@ struct SumoStartOptions {
 /// The live view of SUMO's GUI (TrafficBackend::gui_view).
 struct GuiView {
   bool has_view = false;    ///< a GUI view exists
-  double zoom = 0.0;        ///< SUMO's zoom, %
+  double zoom = 0.0;        ///< SUMO's zoom, % (100 = the whole net)
+  double width_m = 0.0;     ///< width of the world the view shows, m
   std::string tracked;      ///< the vehicle the view follows ("" = none)
   std::array<int, 4> ego_rgba{};  ///< the ego's colour
 };

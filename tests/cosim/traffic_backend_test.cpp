@@ -216,8 +216,8 @@ TEST(TrafficBackend, EgoDroppedBySumoIsInsertedAgain) {
   EXPECT_TRUE(backend->ego_in_network());
 }
 
-// The live view (sumo-gui over TraCI) opens at the asked size, zoomed onto the ego, follows it and
-// draws it in red. sumo-gui needs an X display: the test starts its own Xvfb (package xvfb), and
+// The live view (sumo-gui over TraCI) opens at the asked size, shows the asked width of road around
+// the ego, follows it and draws it in red. sumo-gui needs an X display: the test starts its own Xvfb (package xvfb), and
 // is skipped outside CI when there is none (in CI a missing Xvfb is a failure).
 TEST(TrafficBackend, GuiViewZoomsOntoTheEgoAndFollowsIt) {
   const std::string xvfb = find_executable("Xvfb");
@@ -248,7 +248,7 @@ TEST(TrafficBackend, GuiViewZoomsOntoTheEgoAndFollowsIt) {
     o.gui = true;
     o.gui_width_px = 1000;
     o.gui_height_px = 800;
-    o.gui_zoom = 1200.0;
+    o.gui_view_width_m = 80.0;
     backend->start(o);
     add_ego_on_ab(backend.get(), 10.0);
     EXPECT_EQ(backend->gui_view().tracked, "");  // not yet: the ego enters the net at the next step
@@ -258,7 +258,8 @@ TEST(TrafficBackend, GuiViewZoomsOntoTheEgoAndFollowsIt) {
     }
     const GuiView v = backend->gui_view();
     EXPECT_TRUE(v.has_view);
-    EXPECT_NEAR(v.zoom, 1200.0, 1.0);
+    EXPECT_GT(v.zoom, 100.0);                  // closer than the whole net (400 m long)
+    EXPECT_NEAR(v.width_m, 80.0, 80.0 * 0.1);  // the asked width of road, within SUMO's fitting
     EXPECT_EQ(v.tracked, "ego");
     EXPECT_EQ(v.ego_rgba, (std::array<int, 4>{230, 30, 30, 255}));
     backend->close();
