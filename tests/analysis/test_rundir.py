@@ -29,13 +29,18 @@ def write_run(root: Path, name: str, records, tail: str = "") -> Path:
     return d
 
 
-class RunDirReader(unittest.TestCase):
+class InTempDir(unittest.TestCase):
+    """A test with its own temporary folder, self.root."""
+
     def setUp(self):
         self.tmp = tempfile.TemporaryDirectory()
         self.root = Path(self.tmp.name)
 
     def tearDown(self):
         self.tmp.cleanup()
+
+
+class RunDirReader(InTempDir):
 
     def test_half_written_last_line_is_skipped(self):
         d = write_run(self.root, "r", [{"type": "train", "env_step": 10}, ev(20, 1.0)], tail='{"type": "ev')
@@ -54,13 +59,7 @@ class RunDirReader(unittest.TestCase):
         self.assertEqual(rundir.metrics_records(self.root / "none"), [])
 
 
-class Tables(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory()
-        self.root = Path(self.tmp.name)
-
-    def tearDown(self):
-        self.tmp.cleanup()
+class Tables(InTempDir):
 
     def test_eval_table_lists_each_step_once_with_the_train_record_before_it(self):
         d = write_run(self.root, "run_a", [{"type": "train", "env_step": 100, "updates": 7, "updates_per_second": 2.5},
