@@ -195,7 +195,9 @@ def trajectories(episodes, dest: Path, net_path: Optional[str], traffic=None) ->
     return save(fig, dest, "trajectories")
 
 
-def compactness_figure(episodes, rows, cell: float, dest: Path) -> List[Path]:
+def compactness_figure(episodes, rows, cell: float, dest: Path, name: str = "compactness",
+                       suptitle: Optional[str] = None) -> List[Path]:
+    """The compactness figure, written as DEST/NAME.{png,pdf,svg}; `suptitle` above the panels."""
     commands = np.concatenate([np.stack([e["acc"], e["steer"]], axis=1) for e in episodes.values()])
     resid = np.concatenate([np.diff(np.stack([e["acc"], e["steer"]], axis=1), axis=0) for e in episodes.values()])
     edges = np.arange(-2.0, 2.0 + cell / 2, cell)
@@ -213,8 +215,10 @@ def compactness_figure(episodes, rows, cell: float, dest: Path) -> List[Path]:
     axes[2].set_xlabel("chain length K (steps)")
     axes[2].set_ylabel("absolute / residual cells")
     axes[2].set_title(f"compactness (cell {cell:g})")
+    if suptitle:
+        fig.suptitle(suptitle)
     fig.tight_layout()
-    return save(fig, dest, "compactness")
+    return save(fig, dest, name)
 
 
 def main(argv=None) -> int:
