@@ -16,6 +16,8 @@ ExperimentError that names the file, the line and the key, before anything runs)
     budgets:                          # at least one; `default_budget` picks one when --budget is not given
       paper: {steps: 1000000, eval_every: 50000, eval_episodes: 20, test_episodes: 20}
       small: {steps: 20000, eval_every: 5000, eval_episodes: 20, test_episodes: 20}
+      session: {steps: 3000, eval_every: 1500, eval_episodes: 5, test_episodes: 5, seeds: [1]}
+                                      # a budget's own `seeds` (optional) replace the file's seeds for it
     default_budget: small
     configs: {sac: configs/cpu/sac.yaml}   # optional recipe file per agent; default
                                            # configs/cpu/<agent>.yaml when it exists, else built-in defaults
@@ -27,7 +29,7 @@ import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Optional
+from typing import Dict, List, Optional, Tuple
 
 import yaml
 
@@ -66,6 +68,7 @@ class Budget:
     eval_every: int      # env steps between evaluations during training (0 = at the end only)
     eval_episodes: int   # episodes per evaluation during training
     test_episodes: int   # episodes per final test evaluation (at each test density)
+    seeds: Optional[Tuple[int, ...]] = None  # the budget's own seeds (None = the experiment's)
 
 
 @dataclass(frozen=True)
@@ -81,6 +84,10 @@ class Experiment:
     budgets: Dict[str, Budget]
     default_budget: str
     table: Dict[str, object]
+
+    def seeds_of(self, budget: Budget) -> List[int]:
+        """The seeds a budget runs: its own when it lists them, else the experiment's."""
+        return list(budget.seeds) if budget.seeds is not None else list(self.seeds)
 
     def budget(self, name: Optional[str]) -> Budget:
         name = name or self.default_budget
@@ -221,17 +228,21 @@ def load(path) -> Experiment:
     train_density = density(top["train_density"][1], "train_density") if "train_density" in top else None
     test_densities = ([density(n, "test_densities") for n in _sequence(path, top["test_densities"][1], "test_densities")]
                       if "test_densities" in top else [train_density])
-    seeds = []
-    for n in _sequence(path, top["seeds"][1], "seeds"):
-        s = _scalar(path, n, "seeds", int)
-        if s < 0:
-            raise _err(path, n, f"'seeds' must be integers >= 0, got {s}")
-        seeds.append(s)
-    if len(set(seeds)) != len(seeds):
-        raise _err(path, top["seeds"][1], f"'seeds' must differ: {seeds}")
+    def seed_list(node, key):
+        out = []
+        for n in _sequence(path, node, key):
+            s = _scalar(path, n, key, int)
+            if s < 0:
+                raise _err(path, n, f"'{key}' must be integers >= 0, got {s}")
+            out.append(s)
+        if len(set(out)) != len(out):
+            raise _err(path, node, f"'{key}' must differ: {out}")
+        return out
+
+    seeds = seed_list(top["seeds"][1], "seeds")
     budgets = {}
     for bname, (kn, vn) in _mapping(path, top["budgets"][1], "budgets", None).items():
-        b = _mapping(path, vn, f"budgets.{bname}", ["steps", "eval_every", "eval_episodes", "test_episodes"])
+        b = _mapping(path, vn, f"budgets.{bname}", ["steps", "eval_every", "eval_episodes", "test_episodes", "seeds"])
         if "steps" not in b:
             raise _err(path, vn, f"missing key 'steps' in budgets.{bname}")
         vals = {}
@@ -244,7 +255,8 @@ def load(path) -> Experiment:
                 vals[key] = v
             else:
                 vals[key] = default
-        budgets[bname] = Budget(name=bname, **vals)
+        budget_seeds = tuple(seed_list(b["seeds"][1], f"budgets.{bname}.seeds")) if "seeds" in b else None
+        budgets[bname] = Budget(name=bname, seeds=budget_seeds, **vals)
     if not budgets:
         raise _err(path, top["budgets"][1], "'budgets' must not be empty")
     default_budget = (_scalar(path, top["default_budget"][1], "default_budget", str)

@@ -65,7 +65,7 @@ def plan(e: exp_mod.Experiment, budget: exp_mod.Budget, out: Path) -> List[Run]:
     runs = []
     for sc in e.scenarios:
         for m in e.methods:
-            for s in e.seeds:
+            for s in e.seeds_of(budget):
                 d = out / e.name / budget.name / Path(sc).stem / f"{m.label}_s{s}"
                 runs.append(Run(m, sc, s, budget, e.train_density, tuple(e.test_densities), d))
     return runs

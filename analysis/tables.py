@@ -89,7 +89,7 @@ def build(e: exp_mod.Experiment, budget: exp_mod.Budget, out_root: Path) -> Dict
     scen = [Path(s).stem for s in e.scenarios]
     labels = [m.label for m in e.methods]
     t = {"experiment": e.name, "file": e.file, "budget": budget.name, "steps": budget.steps, "kind": kind,
-         "metrics": metrics, "seeds": e.seeds}
+         "metrics": metrics, "seeds": e.seeds_of(budget)}
     if kind == "generalization":
         t["columns"] = [[m, k] for m in labels for k in metrics]
         t["rows"] = [{"name": [s, density_tag(d)],

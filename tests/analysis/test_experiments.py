@@ -71,6 +71,18 @@ class ExperimentFiles(unittest.TestCase):
         self.refused(good + "train_density: 1.5\n", "FILE:7: 'train_density' must be in [0, 1], got 1.5")
         self.refused("name: t\nmethods: [sac\n", "FILE:3: malformed YAML")
 
+    def test_a_budget_may_list_its_own_seeds(self):
+        text = ("name: t\nmethods: [sac]\nscenarios: [straight]\nseeds: [1, 2, 3]\n"
+                "budgets:\n  small: {steps: 100}\n  session: {steps: 50, seeds: [7]}\n")
+        e = experiment.load(self._write(text))
+        self.assertEqual(e.seeds_of(e.budget("small")), [1, 2, 3])
+        self.assertEqual(e.seeds_of(e.budget("session")), [7])
+        from analysis.run import plan
+        self.assertEqual([r.seed for r in plan(e, e.budget("session"), self.dir)], [7])
+        self.assertEqual([r.seed for r in plan(e, e.budget("small"), self.dir)], [1, 2, 3])
+        self.refused(text.replace("seeds: [7]", "seeds: []"), "FILE:7: 'budgets.session.seeds' must not be empty")
+        self.refused(text.replace("seeds: [7]", "seeds: [7, 7]"), "FILE:7: 'budgets.session.seeds' must differ")
+
     def _write(self, text):
         f = self.dir / "good.yaml"
         f.write_text(text)
