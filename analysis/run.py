@@ -24,7 +24,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import List, Optional
+from typing import Dict, List, Optional
 
 import yaml
 
@@ -149,35 +149,47 @@ def format_eta(seconds: Optional[float]) -> str:
 
 
 class Progress:
-    """Counts runs done, running and failed, and prints one line per change with an ETA from the
-    mean duration of the runs finished so far."""
+    """Counts runs done, running and failed, and prints one line per change with an ETA. A run's
+    duration is estimated by the mean of the finished runs of its method (runs of one method at one
+    budget take alike; methods differ by 10x and more, e.g. SAC inside its warm-up against a world
+    model), else by the mean of all finished runs; the runs not finished are shared out over the
+    workers."""
 
-    def __init__(self, total: int, workers: int, skipped: int, quiet: bool):
+    def __init__(self, todo: List[Run], total: int, workers: int, quiet: bool):
         self.total, self.workers, self.quiet = total, workers, quiet
-        self.done, self.running, self.failed = skipped, 0, 0
-        self.durations = []
+        self.done, self.running, self.failed = total - len(todo), 0, 0
+        self.pending = [r.method.label for r in todo]  # the methods of the runs not finished, in order
+        self.durations: Dict[str, List[float]] = {}
         self.lock = threading.Lock()
 
+    def eta(self) -> Optional[float]:
+        if not self.pending:
+            return 0.0
+        finished = [d for ds in self.durations.values() for d in ds]
+        if not finished:
+            return None
+        overall = sum(finished) / len(finished)
+        left = sum(sum(self.durations[m]) / len(self.durations[m]) if m in self.durations else overall
+                   for m in self.pending)
+        return left / max(1, min(self.workers, len(self.pending)))
+
     def line(self):
-        left = self.total - self.done - self.failed
-        eta = None
-        if self.durations:
-            eta = sum(self.durations) / len(self.durations) * left / max(1, min(self.workers, left or 1))
         if not self.quiet:
             print(f"[experiment] runs {self.done}/{self.total} done, {self.running} running, {self.failed} failed"
-                  f"  ETA {format_eta(eta if left else 0)}", flush=True)
+                  f"  ETA {format_eta(self.eta())}", flush=True)
 
     def start(self):
         with self.lock:
             self.running += 1
             self.line()
 
-    def end(self, ok: bool, seconds: float):
+    def end(self, run: Run, ok: bool, seconds: float):
         with self.lock:
             self.running -= 1
+            self.pending.remove(run.method.label)
             if ok:
                 self.done += 1
-                self.durations.append(seconds)
+                self.durations.setdefault(run.method.label, []).append(seconds)
             else:
                 self.failed += 1
             self.line()
@@ -199,7 +211,7 @@ def execute(run: Run, lidarad: str, device: str, progress: Progress) -> Optional
         if rc != 0:
             error = f"{run.dir}: exit status {rc} of `{' '.join(cmd[3:5])} ...` (log: {log})"
             break
-    progress.end(error is None, time.time() - t0)
+    progress.end(run, error is None, time.time() - t0)
     return error
 
 
@@ -237,7 +249,7 @@ def main(argv=None) -> int:
         print(f"[experiment] {e.name} at budget {budget.name} ({budget.steps} env steps): {len(runs)} runs"
               + (f" (shard {index}/{count})" if count > 1 else "") + f", {len(runs) - len(todo)} already done, "
               f"{min(a.jobs, max(1, len(todo)))} side by side", flush=True)
-    progress = Progress(len(runs), a.jobs, len(runs) - len(todo), a.quiet)
+    progress = Progress(todo, len(runs), a.jobs, a.quiet)
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
         errors = [x for x in pool.map(lambda r: execute(r, a.lidarad, a.device, progress), todo) if x]
     for x in errors:

@@ -29,6 +29,7 @@ class AgentPolicy final : public Policy {
     const Action a = agent_->act(obs, explore_).action;
     return a.is_finite() ? a : Action{};
   }
+  model::Agent* agent() override { return agent_; }
 
  private:
   model::Agent* agent_;

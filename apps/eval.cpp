@@ -17,6 +17,7 @@
 #include "apps/run_dir.h"
 #include "apps/scenario_loader.h"
 #include "core/error.h"
+#include "model/agent.h"
 
 namespace lidarad::apps {
 
@@ -120,6 +121,74 @@ std::string trace_obs_csv_row(uint64_t seed, int step, const std::vector<float>&
   return row + "\n";
 }
 
+std::string trace_latent_csv_header(int latent_dim) {
+  std::string h = "seed,step";
+  for (int k = 0; k < latent_dim; ++k) h += ",h" + std::to_string(k);
+  return h + "\n";
+}
+
+std::string trace_saliency_csv_header(int obs_dim) {
+  std::string h = "seed,step,x_m,y_m,heading_rad,speed_kmh,acc,steer";
+  for (int k = 0; k < obs_dim; ++k) h += ",obs" + std::to_string(k);
+  for (int k = 0; k < obs_dim; ++k) h += ",sal" + std::to_string(k);
+  return h + "\n";
+}
+
+namespace {
+
+void append_values(std::string* row, const std::vector<float>& values) {
+  char buf[32];
+  for (const float v : values) {
+    std::snprintf(buf, sizeof(buf), ",%.7g", static_cast<double>(v));
+    *row += buf;
+  }
+}
+
+// A learned policy whose agent is asked, before each decision, what the decision depends on
+// (model::Agent::diagnose); keeps the rows of the latent and saliency CSVs until the caller
+// writes them out. Step 0 is the reset observation.
+class DiagnosingPolicy final : public Policy {
+ public:
+  DiagnosingPolicy(Policy& inner, bool latent, bool saliency) : inner_(inner), latent_(latent), saliency_(saliency) {}
+  std::string name() const override { return inner_.name(); }
+  void begin_episode(const cosim::DrivingEnv& env) override {
+    inner_.begin_episode(env);
+    step_ = 0;
+  }
+  Action act(const cosim::DrivingEnv& env, const std::vector<float>& obs) override {
+    const model::ActDiagnosis d = inner_.agent()->diagnose(obs);
+    const Action a = inner_.act(env, obs);
+    const std::string key = std::to_string(env.seed()) + "," + std::to_string(step_);
+    if (latent_) {
+      latent_rows += key;
+      append_values(&latent_rows, d.latent);
+      latent_rows += "\n";
+    }
+    if (saliency_) {
+      const auto& st = env.state();
+      char buf[256];
+      std::snprintf(buf, sizeof(buf), ",%.4f,%.4f,%.5f,%.3f,%.5f,%.5f", st.ego_pose.x, st.ego_pose.y, st.ego_pose.heading,
+                    3.6 * st.ego_speed, a.acc, a.steer);
+      saliency_rows += key + buf;
+      append_values(&saliency_rows, obs);
+      append_values(&saliency_rows, d.saliency);
+      saliency_rows += "\n";
+    }
+    ++step_;
+    return a;
+  }
+  model::Agent* agent() override { return inner_.agent(); }
+
+  std::string latent_rows, saliency_rows;  // of the running episode, taken by the caller
+
+ private:
+  Policy& inner_;
+  bool latent_, saliency_;
+  int step_ = 0;
+};
+
+}  // namespace
+
 std::string episodes_csv(const std::vector<cosim::EpisodeMetrics>& episodes) {
   std::ostringstream os;
   os << "seed,reward,success,route_completion,average_speed_kmh,steering_delta,acc_delta,length,termination\n";
@@ -175,6 +244,16 @@ EvalResult run_eval(const EvalOptions& o) {
     policy = std::make_unique<RandomPolicy>(o.seed.value_or(0));
   } else {
     throw InputError("unknown policy '" + o.policy + "': expected idm-mobil or random (or --checkpoint DIR for a trained agent)");
+  }
+  if (!o.trace_latent.empty() || !o.trace_saliency.empty()) {
+    model::Agent* agent = policy->agent();
+    const auto support = agent ? agent->diagnosis_support() : model::DiagnosisSupport{};
+    if (!o.trace_latent.empty() && !support.latent)
+      throw InputError("--trace-latent needs a checkpoint of a world-model agent (dreamerv3, r2dreamer, lidar-ad*): policy '" +
+                       policy->name() + "' has no latent state");
+    if (!o.trace_saliency.empty() && !support.saliency)
+      throw InputError("--trace-saliency needs a checkpoint of a world-model agent or SAC: policy '" + policy->name() +
+                       "' gives no saliency");
   }
   if (o.map_cache < 0) throw InputError("--map-cache must be >= 0, got " + std::to_string(o.map_cache));
   auto provider = make_provider(spec, o.map_cache);
@@ -252,9 +331,34 @@ EvalResult run_eval(const EvalOptions& o) {
       video->add_frame(env, s.seed, s.result->info.step, s.result->obs, s.result->reward, episode_return);
     };
   }
+  // the latent and saliency traces: the agent's diagnosis before each decision
+  std::ofstream trace_latent, trace_saliency;
+  std::unique_ptr<DiagnosingPolicy> diagnosing;
+  if (!o.trace_latent.empty() || !o.trace_saliency.empty()) {
+    diagnosing = std::make_unique<DiagnosingPolicy>(*policy, !o.trace_latent.empty(), !o.trace_saliency.empty());
+    if (!o.trace_latent.empty()) {
+      trace_latent.open(o.trace_latent, std::ios::trunc);
+      if (!trace_latent) throw InputError(o.trace_latent + ": cannot write the latent trace file");
+      trace_latent << trace_latent_csv_header(policy->agent()->diagnosis_support().latent_dim);
+    }
+    if (!o.trace_saliency.empty()) {
+      trace_saliency.open(o.trace_saliency, std::ios::trunc);
+      if (!trace_saliency) throw InputError(o.trace_saliency + ": cannot write the saliency trace file");
+      trace_saliency << trace_saliency_csv_header(env.observation_spec().dim());
+    }
+  }
+  Policy& run_policy = diagnosing ? static_cast<Policy&>(*diagnosing) : *policy;
   const auto t0 = std::chrono::steady_clock::now();
-  auto result = evaluate(env, *policy, seeds, [&](const cosim::EpisodeMetrics& m, int i) {
+  auto result = evaluate(env, run_policy, seeds, [&](const cosim::EpisodeMetrics& m, int i) {
     done.push_back(m);
+    if (trace_latent.is_open()) {
+      trace_latent << diagnosing->latent_rows << std::flush;
+      diagnosing->latent_rows.clear();
+    }
+    if (trace_saliency.is_open()) {
+      trace_saliency << diagnosing->saliency_rows << std::flush;
+      diagnosing->saliency_rows.clear();
+    }
     if (trace.is_open()) {
       trace << episode_rows << std::flush;
       episode_rows.clear();

@@ -46,6 +46,13 @@ struct EvalOptions {
   /// within an episode; -1 for one it did not insert), centre x, y (m, world frame), heading (rad,
   /// CCW from +x), speed (km/h), length and width (m). Appended as the episodes finish.
   std::string trace_traffic;
+  /// Per-decision latent CSV ("" = none; world-model agents): seed, step (0 = the reset
+  /// observation), then h0.. the deterministic state h_t the policy read (model::ActDiagnosis).
+  std::string trace_latent;
+  /// Per-decision saliency CSV ("" = none; world-model agents and SAC): seed, step, the ego pose
+  /// (x_m, y_m, heading_rad), speed_kmh, the mode action [acc, steer] chosen, obs0..obs258 read and
+  /// sal0..sal258, |d a / d o_i| (model::ActDiagnosis). Both appended as the episodes finish.
+  std::string trace_saliency;
 };
 
 /// One step of an evaluation, as the per-step callback of evaluate() sees it.
@@ -81,6 +88,9 @@ std::string trace_traffic_csv_header();
 std::string trace_traffic_csv_rows(const EvalStep& step);
 /// One row of the observation CSV (EvalOptions::trace_obs): seed, step, every observation entry.
 std::string trace_obs_csv_row(uint64_t seed, int step, const std::vector<float>& obs);
+/// The headers of the latent and saliency CSVs (EvalOptions::trace_latent, trace_saliency).
+std::string trace_latent_csv_header(int latent_dim);
+std::string trace_saliency_csv_header(int obs_dim);
 
 /// `lidarad eval`: validates every input first (nothing is written on bad input), runs, writes.
 EvalResult run_eval(const EvalOptions& options);

@@ -100,6 +100,11 @@ int main(int argc, char** argv) {
                  "write every observation (reset and each step, all entries, float32-exact) as CSV to FILE");
   ev->add_option("--trace-traffic", eval.trace_traffic,
                  "write the background vehicles the env sees after each step (pose, speed, size) as CSV to FILE");
+  ev->add_option("--trace-latent", eval.trace_latent,
+                 "with a world-model checkpoint: write the latent state h_t the policy reads at each step as CSV to FILE");
+  ev->add_option("--trace-saliency", eval.trace_saliency,
+                 "with a world-model or SAC checkpoint: write each step's pose, observation and policy saliency "
+                 "|d action / d obs| as CSV to FILE");
   add_env_options(ev, &eval.env, &eval_backend);
 
 #ifdef LIDARAD_WITH_MODEL

@@ -11,6 +11,10 @@
 #include "cosim/driving_env.h"
 #include "cosim/idm_mobil_driver.h"
 
+namespace lidarad::model {
+class Agent;
+}
+
 namespace lidarad::apps {
 
 /// Chooses an action per env step. Rule-based policies may read the env's privileged state.
@@ -22,6 +26,9 @@ class Policy {
   virtual void begin_episode(const cosim::DrivingEnv& env) = 0;
   /// The action for the current step given the observation `obs` ([259]).
   virtual Action act(const cosim::DrivingEnv& env, const std::vector<float>& obs) = 0;
+  /// The learned agent behind the policy (for its diagnostics, model::Agent::diagnose), or
+  /// nullptr for a rule-based one.
+  virtual model::Agent* agent() { return nullptr; }
 };
 
 /// IDM + MOBIL + Stanley (cosim::IdmMobilDriver).

@@ -98,6 +98,8 @@ class DrivingEnv {
   const Scenario& scenario() const { return *scenario_; }
   const RouteTracker& route() const { return route_; }
   const EnvState& state() const { return state_; }
+  /// The scenario seed of the current episode (the argument of the latest reset()).
+  uint64_t seed() const { return seed_; }
   const EgoVehicle& ego() const { return *ego_; }
   TrafficBackend& traffic() { return *backend_; }
   const TrafficBackend& traffic() const { return *backend_; }

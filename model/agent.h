@@ -22,6 +22,25 @@ struct ActOutput {
   std::array<double, Action::kDim> residual{0.0, 0.0};
 };
 
+/// What one decision depends on, for diagnostics (`lidarad eval --trace-latent`, `--trace-saliency`;
+/// docs/experiments.md, "Latent and saliency figures").
+struct ActDiagnosis {
+  /// The recurrent model state the policy reads at this observation, after the posterior step: a
+  /// world model's deterministic state h_t, [deter]. Empty for agents without one.
+  std::vector<float> latent;
+  /// Policy saliency, [obs_dim]: for each raw observation entry o_i, sqrt(sum_k (d a_k / d o_i)^2)
+  /// over the components k of the mode action a (the command before clipping to the bounds),
+  /// with the agent's recurrent state held fixed. Empty for agents that cannot give it.
+  std::vector<float> saliency;
+};
+
+/// Which parts of ActDiagnosis an agent's diagnose() fills.
+struct DiagnosisSupport {
+  bool latent = false;
+  bool saliency = false;
+  int latent_dim = 0;  ///< entries of ActDiagnosis::latent when `latent`
+};
+
 /// One environment transition o_t --a_t--> (r_{t+1}, o_{t+1}).
 struct Transition {
   std::vector<float> obs;       ///< o_t, [obs_dim], values as the env returned them
@@ -64,6 +83,15 @@ class Agent {
   /// Chooses the action for observation `obs` ([obs_dim]); explore = false gives the
   /// deterministic (mode) action used in evaluation.
   virtual ActOutput act(const std::vector<float>& obs, bool explore) = 0;
+
+  /// What act(obs, false) would depend on now, computed without changing any state (call it
+  /// before act). The default diagnoses nothing (see diagnosis_support()).
+  virtual ActDiagnosis diagnose(const std::vector<float>& obs) {
+    (void)obs;
+    return {};
+  }
+  /// The parts of ActDiagnosis that diagnose() fills.
+  virtual DiagnosisSupport diagnosis_support() const { return {}; }
 
   /// Records a transition of the behaviour policy (training episodes only).
   virtual void observe(const Transition& transition) = 0;

@@ -8,6 +8,7 @@
 #include <ATen/CPUGeneratorImpl.h>
 
 #include "model/checkpoint.h"
+#include "model/saliency.h"
 
 namespace lidarad::model {
 
@@ -198,6 +199,18 @@ ActOutput SacAgent::act(const std::vector<float>& obs, bool explore) {
   ActOutput out;
   out.action = Action::from_array(a);
   out.raw = a;
+  return out;
+}
+
+ActDiagnosis SacAgent::diagnose(const std::vector<float>& obs) {
+  if (static_cast<int>(obs.size()) != obs_dim_)
+    throw std::invalid_argument("SacAgent::diagnose: expected " + std::to_string(obs_dim_) +
+                                " observation values, got " + std::to_string(obs.size()));
+  torch::AutoGradMode grad_on(true);
+  const torch::Tensor x = to_batch(obs, 1, obs_dim_, device_).requires_grad_(true);
+  const torch::Tensor action = torch::tanh(policy(x).mean) * action_scale_ + action_bias_;  // [1, A]
+  ActDiagnosis out;
+  out.saliency = action_saliency(action, x);
   return out;
 }
 

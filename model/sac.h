@@ -125,6 +125,9 @@ class SacAgent : public Agent {
   std::string name() const override { return "sac"; }
   void begin_episode() override {}
   ActOutput act(const std::vector<float>& obs, bool explore) override;
+  /// Saliency of the deterministic action tanh(mean) (scaled to the bounds); SAC has no latent.
+  ActDiagnosis diagnose(const std::vector<float>& obs) override;
+  DiagnosisSupport diagnosis_support() const override { return {false, true, 0}; }
   void observe(const Transition& transition) override;
   /// Metrics: "sac/critic_loss", "sac/actor_loss", "sac/alpha", "sac/alpha_loss", "sac/entropy"
   /// (-mean log pi, nats), "sac/q_mean".

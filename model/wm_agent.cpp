@@ -13,6 +13,7 @@
 #include "core/options_yaml.h"
 #include "model/checkpoint.h"
 #include "model/model_free_util.h"
+#include "model/saliency.h"
 
 namespace lidarad::model::wm {
 
@@ -262,6 +263,31 @@ ActOutput WorldModelAgent::act(const std::vector<float>& obs, bool explore) {
     out.residual[i] = pr[i];
   }
   out.action = Action{std::clamp(out.raw[0], lo, hi), std::clamp(out.raw[1], lo, hi)};
+  return out;
+}
+
+ActDiagnosis WorldModelAgent::diagnose(const std::vector<float>& obs) {
+  if (static_cast<int>(obs.size()) != spec_.dim()) {
+    throw std::invalid_argument("WorldModelAgent::diagnose: expected an observation of " +
+                                std::to_string(spec_.dim()) + " values, got " + std::to_string(obs.size()));
+  }
+  // act(obs, false) step by step, with gradients on and nothing stored: the mode draws no randomness
+  torch::AutoGradMode grad_on(true);
+  const auto x = torch::from_blob(const_cast<float*>(obs.data()), {1, spec_.dim()}, torch::kFloat32)
+                     .clone()
+                     .to(device_)
+                     .requires_grad_(true);
+  const auto first = torch::full({1}, policy_first_ ? 1.0f : 0.0f, x.options().requires_grad(false));
+  const auto prev_action = policy_first_ ? torch::zeros_like(prev_action_) : prev_action_;
+  const auto enc = obs_norm_ ? nets_->encoder->encode_standardised(obs_norm_->apply(x), x) : nets_->encoder->encode(x);
+  const auto post = nets_->rssm->post_step(policy_state_, prev_input_, enc.embed, first, /*sample=*/false);
+  const auto dist = policy(policy_input(nets_->rssm->feat(post), prev_action));
+  const auto action = action_param_->compose(dist.mode(), prev_action).action;  // [1, A]
+
+  ActDiagnosis out;
+  out.saliency = action_saliency(action, x);
+  const auto h = post.deter.detach().to(torch::kCPU, torch::kFloat32).reshape({-1}).contiguous();
+  out.latent.assign(h.data_ptr<float>(), h.data_ptr<float>() + h.numel());
   return out;
 }
 

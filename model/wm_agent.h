@@ -225,6 +225,10 @@ class WorldModelAgent : public Agent {
   std::string name() const override;
   void begin_episode() override;
   ActOutput act(const std::vector<float>& obs, bool explore) override;
+  /// latent = h_t of the posterior act(obs, false) would reach; saliency through the encoder, the
+  /// posterior (its straight-through mode) and the actor, from the current policy state.
+  ActDiagnosis diagnose(const std::vector<float>& obs) override;
+  DiagnosisSupport diagnosis_support() const override { return {true, true, static_cast<int>(options_.deter)}; }
   void observe(const Transition& transition) override;
   UpdateResult update() override;
   /// Writes `dir`/agent.pt (modules, optimiser, RNG, counters, policy state) and `dir`/replay.pt.

@@ -10,5 +10,6 @@ seeds: [1, 2, 3]
 budgets:
   paper: {steps: 1000000, eval_every: 50000, eval_episodes: 20, test_episodes: 20}
   small: {steps: 20000, eval_every: 5000, eval_episodes: 20, test_episodes: 20}
+  session: {steps: 3000, eval_every: 1500, eval_episodes: 5, test_episodes: 5, seeds: [1]}  # one seed: every cell once (times: README)
 default_budget: small
 table: {kind: generalization, metrics: [SR, RC]}

@@ -97,6 +97,33 @@ class ExperimentFiles(unittest.TestCase):
             self.assertIn("small", e.budgets, f)
 
 
+class ProgressEta(unittest.TestCase):
+    def test_eta_weighs_each_remaining_run_by_the_mean_of_its_method(self):
+        from analysis.run import Progress, Run
+        e = experiment.load(SOURCE_DIR / "analysis" / "experiments" / "table2_overall.yaml")
+        b = e.budget("session")
+        from analysis.run import plan
+        runs = [r for r in plan(e, b, Path(tempfile.gettempdir()) / "lidarad-eta") if r.method.label in ("sac", "dreamerv3")]
+        self.assertEqual(len(runs), 8)  # 2 methods x 4 scenarios
+        p = Progress(runs, total=8, workers=2, quiet=True)
+        self.assertIsNone(p.eta())  # nothing finished: no estimate
+        sac = [r for r in runs if r.method.label == "sac"]
+        dv3 = [r for r in runs if r.method.label == "dreamerv3"]
+        p.start()
+        p.end(sac[0], True, 10.0)
+        # 7 left (3 sac, 4 dreamerv3), only sac measured: 7 x 10 s over 2 workers
+        self.assertAlmostEqual(p.eta(), 35.0)
+        p.start()
+        p.end(dv3[0], True, 100.0)
+        # 3 sac at 10 s and 3 dreamerv3 at 100 s over 2 workers
+        self.assertAlmostEqual(p.eta(), (3 * 10 + 3 * 100) / 2)
+        p.start()
+        p.end(dv3[1], False, 5.0)  # a failure counts as finished, not as a duration
+        self.assertAlmostEqual(p.eta(), (3 * 10 + 2 * 100) / 2)
+        self.assertEqual((p.done, p.failed), (2, 1))
+        self.assertIsInstance(sac[0], Run)
+
+
 class TinyExperiment(unittest.TestCase):
     def setUp(self):
         self.dir = Path(tempfile.mkdtemp(prefix="lidarad-exp-run-"))

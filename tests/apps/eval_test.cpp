@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "apps/train.h"
 #include "core/error.h"
 #include "support/test_paths.h"
 
@@ -155,6 +156,91 @@ TEST(Eval, RandomPolicyIsSeeded) {
   const auto b = run_eval(o);
   ASSERT_EQ(a.episodes.size(), b.episodes.size());
   for (size_t i = 0; i < a.episodes.size(); ++i) EXPECT_EQ(a.episodes[i].reward, b.episodes[i].reward);
+}
+
+std::vector<std::vector<std::string>> csv_rows(const std::string& path, std::string* header) {
+  std::ifstream f(path);
+  std::getline(f, *header);
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(f, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+// a tiny DreamerV3 run's checkpoint evaluated with the latent and saliency traces: one row per
+// decision (the reset observation and every later one), the observation the policy read, h_t of
+// the model's width, non-negative saliency; a rule-based policy is refused before anything is written
+TEST(Eval, LatentAndSaliencyTracesHaveOneRowPerDecision) {
+  const std::string dir = testing::temp_dir("eval-diagnosis");
+  const std::string cfg = dir + "/dreamerv3.yaml";
+  std::ofstream(cfg) << "size: tiny\ndeter: 32\nhidden: 16\nunits: 16\nstoch: 4\nclasses: 4\nblocks: 8\n"
+                        "batch: 4\nlength: 8\ntrain_ratio: 32\n";
+  TrainOptions t;
+  t.agent = "dreamerv3";
+  t.scenario = testing::scenario_path("straight_net");
+  t.density = 0.0;
+  t.steps = 60;
+  t.seed = 2;
+  t.out = dir + "/run";
+  t.agent_config = cfg;
+  t.eval_every = 0;
+  t.eval_episodes = 1;
+  t.progress = false;
+  run_train(t);
+
+  auto o = options("");
+  o.checkpoint = t.out;
+  o.policy = "";
+  o.episodes = 2;
+  o.trace_obs = dir + "/obs.csv";
+  o.trace_latent = dir + "/latent.csv";
+  o.trace_saliency = dir + "/saliency.csv";
+  const auto r = run_eval(o);
+  size_t decisions = 0;
+  for (const auto& e : r.episodes) decisions += static_cast<size_t>(e.length);
+
+  std::string header;
+  const auto latent = csv_rows(o.trace_latent, &header);
+  EXPECT_EQ(header.rfind("seed,step,h0,h1,", 0), 0u) << header;
+  EXPECT_NE(header.find(",h31"), std::string::npos);
+  EXPECT_EQ(header.find(",h32"), std::string::npos);
+  ASSERT_EQ(latent.size(), decisions);
+  for (const auto& row : latent) EXPECT_EQ(row.size(), 2u + 32u);
+
+  const auto saliency = csv_rows(o.trace_saliency, &header);
+  EXPECT_EQ(header, trace_saliency_csv_header(259).substr(0, trace_saliency_csv_header(259).size() - 1));
+  ASSERT_EQ(saliency.size(), decisions);
+  const auto obs = csv_rows(o.trace_obs, &header);
+  // trace-obs holds the reset observation and one per step; the last of each episode is never acted on
+  ASSERT_EQ(obs.size(), decisions + r.episodes.size());
+  std::map<std::pair<std::string, std::string>, const std::vector<std::string>*> obs_at;
+  for (const auto& row : obs) obs_at[{row[0], row[1]}] = &row;
+  int step0 = 0;
+  for (const auto& row : saliency) {
+    ASSERT_EQ(row.size(), 8u + 2u * 259u);
+    if (row[1] == "0") ++step0;
+    const auto it = obs_at.find({row[0], row[1]});
+    ASSERT_NE(it, obs_at.end()) << "seed " << row[0] << " step " << row[1];
+    for (size_t k = 0; k < 259; ++k) {
+      EXPECT_NEAR(std::stod(row[8 + k]), std::stod((*it->second)[2 + k]), 1e-5) << "obs" << k;
+      EXPECT_GE(std::stod(row[8 + 259 + k]), 0.0);
+    }
+  }
+  EXPECT_EQ(step0, 2);
+
+  auto idm = options("");
+  idm.trace_saliency = dir + "/idm-saliency.csv";
+  EXPECT_THROW(run_eval(idm), InputError);
+  idm.trace_saliency.clear();
+  idm.trace_latent = dir + "/idm-latent.csv";
+  EXPECT_THROW(run_eval(idm), InputError);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/idm-saliency.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/idm-latent.csv"));
+  std::filesystem::remove_all(dir);
 }
 
 // a run folder whose config.yaml is malformed or lacks the agent: an InputError naming the file

@@ -169,6 +169,29 @@ TEST(SacAgent, WarmupActsUniformlyAndDoesNotUpdate) {
   EXPECT_TRUE(has_alpha);
 }
 
+TEST(SacAgent, SaliencyIsTheGradientOfTheDeterministicAction) {
+  SacOptions o = small_options();
+  SacAgent agent(PointMass1D::spec(), o);
+  feed(agent, 60, 5);  // a few updates, so the actor is not at its initialisation
+  EXPECT_FALSE(agent.diagnosis_support().latent);
+  EXPECT_TRUE(agent.diagnosis_support().saliency);
+  const std::vector<float> obs{0.3f, -0.2f};
+  const ActDiagnosis d = agent.diagnose(obs);
+  EXPECT_TRUE(d.latent.empty());
+  ASSERT_EQ(d.saliency.size(), obs.size());
+  // central finite differences of both components of the deterministic action, combined as a norm
+  const double eps = 1e-3;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    auto up = obs, down = obs;
+    up[i] += static_cast<float>(eps);
+    down[i] -= static_cast<float>(eps);
+    const auto a_up = agent.act(up, false).raw, a_down = agent.act(down, false).raw;
+    const double fd = std::hypot((a_up[0] - a_down[0]) / (2.0 * eps), (a_up[1] - a_down[1]) / (2.0 * eps));
+    EXPECT_GT(fd, 0.0);
+    EXPECT_NEAR(d.saliency[i], fd, 2e-3 + 0.02 * fd) << "entry " << i;
+  }
+}
+
 TEST(SacAgent, UpdatesPerStepAndDeterministicAction) {
   SacOptions o = small_options();
   o.updates_per_step = 3;

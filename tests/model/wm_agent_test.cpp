@@ -436,6 +436,43 @@ TEST(WmAgent, ActCarriesLatentWithinEpisodeAndModeIsDeterministic) {
   }
 }
 
+TEST(WmAgent, DiagnoseGivesTheLatentActReachesAndChangesNoState) {
+  WorldModelAgent diagnosed(tiny_spec(), tiny_options()), plain(tiny_spec(), tiny_options());
+  const auto support = diagnosed.diagnosis_support();
+  EXPECT_TRUE(support.latent);
+  EXPECT_TRUE(support.saliency);
+  EXPECT_EQ(support.latent_dim, 16);
+  std::mt19937 rng(11);
+  diagnosed.begin_episode();
+  plain.begin_episode();
+  std::vector<float> previous_saliency;
+  for (int t = 0; t < 6; ++t) {
+    const auto obs = random_obs(rng, 24);
+    const ActDiagnosis d = diagnosed.diagnose(obs);
+    const auto a = diagnosed.act(obs, false);
+    // the agent that was never diagnosed acts the same: diagnose() left the policy state alone
+    EXPECT_EQ(a.raw, plain.act(obs, false).raw) << "step " << t;
+    // the latent is h_t of the posterior act() then carries
+    const auto h = diagnosed.policy_state().deter.reshape({-1});
+    ASSERT_EQ(d.latent.size(), static_cast<size_t>(h.numel()));
+    for (int64_t i = 0; i < h.numel(); ++i) EXPECT_FLOAT_EQ(d.latent[static_cast<size_t>(i)], h[i].item<float>());
+    // one saliency per observation entry, finite, >= 0, not all zero, and it moves with the observation
+    ASSERT_EQ(d.saliency.size(), 24u);
+    double total = 0.0;
+    for (const float v : d.saliency) {
+      EXPECT_TRUE(std::isfinite(v));
+      EXPECT_GE(v, 0.0f);
+      total += v;
+    }
+    EXPECT_GT(total, 0.0);
+    EXPECT_NE(d.saliency, previous_saliency);
+    previous_saliency = d.saliency;
+  }
+  // no parameter received a gradient
+  for (const auto& p : diagnosed.nets()->parameters()) EXPECT_FALSE(p.grad().defined() && p.grad().abs().sum().item<float>() > 0);
+  EXPECT_THROW(diagnosed.diagnose(std::vector<float>(3, 0.5f)), std::invalid_argument);
+}
+
 TEST(WmAgent, CheckpointRoundTripGivesIdenticalActions) {
   const auto dir = (std::filesystem::temp_directory_path() / "lidarad_wm_agent_ckpt").string();
   std::filesystem::remove_all(dir);
