@@ -26,15 +26,18 @@ class AgentPolicy final : public Policy {
   std::string name() const override { return agent_->name(); }
   void begin_episode(const cosim::DrivingEnv&) override { agent_->begin_episode(); }
   Action act(const cosim::DrivingEnv&, const std::vector<float>& obs) override {
-    const Action a = agent_->act(obs, explore_).action;
-    return a.is_finite() ? a : Action{};
+    const model::ActOutput out = agent_->act(obs, explore_);
+    residual_ = out.residual;
+    return out.action.is_finite() ? out.action : Action{};
   }
   model::Agent* agent() override { return agent_; }
+  std::array<double, 2> residual() const override { return residual_; }
 
  private:
   model::Agent* agent_;
   std::unique_ptr<model::Agent> owned_;  // set when the policy owns a loaded agent
   bool explore_;                          // sample the training (exploring) policy instead of its mode
+  std::array<double, 2> residual_{0.0, 0.0};  // of the latest act()
 };
 
 // A trial load of `dir` in a child process: 0 when it loaded, 3 when it threw (the caller's own

@@ -60,7 +60,7 @@ EvalResult evaluate(cosim::DrivingEnv& env, Policy& policy, const std::vector<ui
       auto r = env.step(a);
       acc.add_step(env.state().last_action, r.reward, env.state().ego_speed);
       ++steps;
-      if (on_step) on_step(EvalStep{seeds[i], &env.state(), &r});
+      if (on_step) on_step(EvalStep{seeds[i], &env.state(), &r, policy.residual()});
       obs = std::move(r.obs);
       if (r.terminated || r.truncated) {
         result.episodes.push_back(acc.finish(r.info.reason, r.info.route_completion));
@@ -76,7 +76,7 @@ EvalResult evaluate(cosim::DrivingEnv& env, Policy& policy, const std::vector<ui
 }
 
 std::string trace_csv_header() {
-  std::string h = "seed,step,x_m,y_m,heading_rad,speed_kmh,acc,steer,reward,route_completion,lane,termination";
+  std::string h = "seed,step,x_m,y_m,heading_rad,speed_kmh,acc,steer,reward,route_completion,lane,termination,du_acc,du_steer";
   for (int i = 0; i < 19; ++i) h += ",obs" + std::to_string(i);
   return h + "\n";
 }
@@ -85,10 +85,10 @@ std::string trace_csv_row(const EvalStep& s) {
   const auto& st = *s.state;
   const auto& r = *s.result;
   char buf[512];
-  std::snprintf(buf, sizeof(buf), "%llu,%d,%.4f,%.4f,%.5f,%.3f,%.4f,%.4f,%.5f,%.5f,%d,%s",
+  std::snprintf(buf, sizeof(buf), "%llu,%d,%.4f,%.4f,%.5f,%.3f,%.4f,%.4f,%.5f,%.5f,%d,%s,%.5f,%.5f",
                 static_cast<unsigned long long>(s.seed), r.info.step, st.ego_pose.x, st.ego_pose.y, st.ego_pose.heading,
                 3.6 * st.ego_speed, st.last_action.acc, st.last_action.steer, r.reward, r.info.route_completion,
-                r.info.current_lane, cosim::to_string(r.info.reason).c_str());
+                r.info.current_lane, cosim::to_string(r.info.reason).c_str(), s.residual[0], s.residual[1]);
   std::string row = buf;
   for (size_t i = 0; i < 19 && i < r.obs.size(); ++i) {
     std::snprintf(buf, sizeof(buf), ",%.5f", r.obs[i]);
@@ -178,6 +178,7 @@ class DiagnosingPolicy final : public Policy {
     return a;
   }
   model::Agent* agent() override { return inner_.agent(); }
+  std::array<double, 2> residual() const override { return inner_.residual(); }
 
   std::string latent_rows, saliency_rows;  // of the running episode, taken by the caller
 

@@ -30,7 +30,8 @@ struct EvalOptions {
   bool stochastic = false;                 ///< with a checkpoint: sample the exploring policy, not its mode (a diagnostic)
   bool progress = true;                    ///< print a line per episode and the summary table
   /// Per-step trace CSV ("" = none): seed, step, ego pose (m, rad, world frame), speed (km/h), the
-  /// executed [acc, steer], reward, route completion, lane, termination, then the ego and
+  /// executed [acc, steer], reward, route completion, lane, termination, the policy's latent
+  /// residual [du_acc, du_steer] (LIDAR-AD; 0 for other policies), then the ego and
   /// navigation observation entries obs[0..18] (docs/task.md). Appended as the episodes finish.
   std::string trace;
   /// Bird's-eye-view MP4 ("" = none; apps/bev_video.h): one frame after each reset and each step,
@@ -60,6 +61,7 @@ struct EvalStep {
   uint64_t seed = 0;
   const cosim::EnvState* state = nullptr;     ///< after the step
   const cosim::StepResult* result = nullptr;  ///< the step's observation, reward, flags and info
+  std::array<double, 2> residual{0.0, 0.0};  ///< the policy's latent residual du of this step's action (Policy::residual)
 };
 
 /// The result of an evaluation.

@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
   ev->add_option("--out", eval.out, "run directory for config.yaml, episodes.csv, summary.json (e.g. runs/NAME)");
   ev->add_option("--checkpoint", eval.checkpoint, "evaluate a trained agent: a run directory (latest checkpoint) or runs/NAME/checkpoints/step_N");
   ev->add_flag("--stochastic", eval.stochastic, "with --checkpoint: sample the exploring policy instead of its mode (diagnostic)");
-  ev->add_option("--trace", eval.trace, "write a per-step trace CSV (ego pose, speed, action, reward, RC, obs 0-18) to FILE");
+  ev->add_option("--trace", eval.trace, "write a per-step trace CSV (ego pose, speed, action, reward, RC, LIDAR-AD's residual du, obs 0-18) to FILE");
   ev->add_option("--video", eval.video,
                  "write a bird's-eye-view MP4 of the episodes to FILE (roads, route, traffic, ego, LiDAR, HUD; 10 fps)");
   ev->add_option("--video-size", eval.video_size, "frame width and height of --video, pixels")

@@ -2,6 +2,7 @@
 // actions, or a trained agent (apps/agent_policy.h).
 #pragma once
 
+#include <array>
 #include <memory>
 #include <random>
 #include <string>
@@ -29,6 +30,9 @@ class Policy {
   /// The learned agent behind the policy (for its diagnostics, model::Agent::diagnose), or
   /// nullptr for a rule-based one.
   virtual model::Agent* agent() { return nullptr; }
+  /// The latent residual du of the latest act(), [acc, steer] (LIDAR-AD's RAWM,
+  /// model::ActOutput::residual); zeros for policies without one.
+  virtual std::array<double, 2> residual() const { return {0.0, 0.0}; }
 };
 
 /// IDM + MOBIL + Stanley (cosim::IdmMobilDriver).

@@ -1,6 +1,7 @@
 // Tests apps/eval.cpp: `lidarad eval` writes its run directory; bad input writes nothing.
 #include "apps/eval.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "apps/agent_factory.h"
+#include "apps/agent_policy.h"
+#include "apps/scenario_loader.h"
 #include "apps/train.h"
 #include "core/error.h"
 #include "support/test_paths.h"
@@ -61,7 +65,8 @@ TEST(Eval, TraceHasOneRowPerStepThatMatchesTheEpisodes) {
   std::ifstream csv(o.trace);
   std::string header, line;
   std::getline(csv, header);
-  EXPECT_EQ(header.rfind("seed,step,x_m,y_m,heading_rad,speed_kmh,acc,steer,reward,route_completion,lane,termination,obs0", 0), 0u);
+  EXPECT_EQ(header.rfind("seed,step,x_m,y_m,heading_rad,speed_kmh,acc,steer,reward,route_completion,lane,termination,"
+                         "du_acc,du_steer,obs0", 0), 0u);
   std::map<std::string, int> rows;
   std::map<std::string, double> reward;
   std::string last_reason;
@@ -69,7 +74,9 @@ TEST(Eval, TraceHasOneRowPerStepThatMatchesTheEpisodes) {
     std::stringstream ss(line);
     std::vector<std::string> f;
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    ASSERT_EQ(f.size(), 12u + 19u) << line;
+    ASSERT_EQ(f.size(), 14u + 19u) << line;
+    EXPECT_EQ(f[12], "0.00000");  // IDM+MOBIL has no latent residual
+    EXPECT_EQ(f[13], "0.00000");
     rows[f[0]] += 1;
     reward[f[0]] += std::stod(f[8]);
     last_reason = f[11];
@@ -241,6 +248,44 @@ TEST(Eval, LatentAndSaliencyTracesHaveOneRowPerDecision) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/idm-saliency.csv"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/idm-latent.csv"));
   std::filesystem::remove_all(dir);
+}
+
+// the trace carries the policy's latent residual: LIDAR-AD's du (its mode bounded by RAWM's max_residual),
+// zeros for DreamerV3's absolute actions
+TEST(Eval, TraceCarriesTheLatentResidualOfLidarAd) {
+  const auto spec = load_spec(testing::scenario_path("straight_net"), 0.0);
+  const auto seeds = evaluation_seeds(spec, 1, std::nullopt);
+  const YAML::Node tiny = YAML::Load("{size: tiny, deter: 32, hidden: 16, units: 16, stoch: 4, classes: 4, blocks: 8}");
+  for (const std::string name : {"lidar-ad", "dreamerv3"}) {
+    SCOPED_TRACE(name);
+    YAML::Node cfg = YAML::Clone(tiny);
+    if (name == "lidar-ad") cfg["lidar_ad"]["rawm"]["max_residual"] = 0.25;
+    auto agent = make_agent(name, ObservationSpec::metadrive(), cfg, 3, "cpu");
+    auto policy = agent_as_policy(agent.get());  // the mode: du = max_residual * tanh(m), bounded
+    cosim::DrivingEnv env(make_provider(spec), cosim::EnvOptions{});
+    double largest = 0.0;
+    int steps = 0;
+    std::string rows;
+    evaluate(env, *policy, seeds, {}, [&](const EvalStep& s) {
+      largest = std::max({largest, std::abs(s.residual[0]), std::abs(s.residual[1])});
+      if (++steps <= 30) rows += trace_csv_row(s);
+    });
+    if (name == "lidar-ad") {
+      EXPECT_GT(largest, 0.0);
+      EXPECT_LE(largest, 0.25 + 1e-6);
+    } else {
+      EXPECT_EQ(largest, 0.0);
+    }
+    // the rows written hold the same values: column 12 and 13 (du_acc, du_steer)
+    std::stringstream ss(rows);
+    std::string line;
+    std::getline(ss, line);
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 14u + 19u);
+    EXPECT_LE(std::abs(std::stod(f[12])), 0.25 + 1e-5);
+  }
 }
 
 // a run folder whose config.yaml is malformed or lacks the agent: an InputError naming the file
