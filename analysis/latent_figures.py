@@ -88,7 +88,7 @@ def figure(results: Dict[str, dict], dest: Path) -> List[Path]:
         ax.set_xlabel("latent dimension")
         ax.set_ylabel("latent dimension")
     fig.colorbar(im, ax=list(axes[0]), label="normalised cross-correlation", shrink=0.85)
-    fig.suptitle("Latent cross-correlation")
+    fig.suptitle("Latent cross-correlation", y=1.06)
     dest.mkdir(parents=True, exist_ok=True)
     paths = []
     for fmt in FORMATS:

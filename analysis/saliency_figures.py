@@ -47,8 +47,9 @@ OBS_DIM = 259
 LIDAR_FIRST, LIDAR_BEAMS, LIDAR_RANGE_M = 19, 240, 50.0  # docs/task.md, observation table
 GROUPS = {"ego": slice(0, 9), "navigation": slice(9, 19), "lidar": slice(19, 259)}
 EGO_LENGTH_M, EGO_WIDTH_M = 4.515, 1.852  # drawn size of the ego, m (cosim/ego_vehicle.h, EgoVehicleParams)
-VIEW_HALF_M = 40.0  # half width of a panel's view around the ego, m
+VIEW_HALF_M = LIDAR_RANGE_M + 5.0  # half width of a panel's view around the ego, m: the whole scan
 AHEAD_DEG = 30.0
+CMAP = "plasma_r"  # light (low saliency) to dark purple (high): faint beams stay visible on white
 
 
 class SaliencyError(ValueError):
@@ -147,7 +148,7 @@ def box(x, y, heading, length, width) -> np.ndarray:
 def panel(ax, ep, i: int, lane_shapes, traffic_boxes: Optional[np.ndarray]):
     x, y, h = ep["pose"][i]
     for shape in lane_shapes:
-        ax.plot(shape[:, 0], shape[:, 1], color="0.85", lw=3, solid_capstyle="round", zorder=1)
+        ax.plot(shape[:, 0], shape[:, 1], color="0.8", lw=3, solid_capstyle="round", zorder=1)
     for v in (traffic_boxes if traffic_boxes is not None else []):
         ax.add_patch(Polygon(box(*v), closed=True, fc="tab:blue", ec="k", lw=0.4, zorder=3))
     reading = ep["obs"][i, LIDAR_FIRST:]
@@ -157,15 +158,19 @@ def panel(ax, ep, i: int, lane_shapes, traffic_boxes: Optional[np.ndarray]):
     ends = np.stack([x + reading * LIDAR_RANGE_M * np.cos(ang), y + reading * LIDAR_RANGE_M * np.sin(ang)], axis=1)
     segs = np.stack([np.broadcast_to([x, y], ends.shape), ends], axis=1)
     order = np.argsort(norm)  # the most salient beams drawn last, on top
-    lc = LineCollection(segs[order], cmap="inferno", norm=plt.Normalize(0, 1), linewidths=1.2, zorder=2)
-    lc.set_array(norm[order])
+    # every beam faint, so that the scan's shape shows; warmer, wider and more opaque with saliency
+    colours = plt.get_cmap(CMAP)(norm[order])
+    colours[:, 3] = 0.12 + 0.88 * norm[order]
+    lc = LineCollection(segs[order], colors=colours, linewidths=0.4 + 2.2 * norm[order], zorder=2)
     ax.add_collection(lc)
+    hit = reading < 1.0
+    ax.scatter(ends[hit, 0], ends[hit, 1], s=3, color="0.3", zorder=2.5)
     ax.add_patch(Polygon(box(x, y, h, EGO_LENGTH_M, EGO_WIDTH_M), closed=True, fc="tab:red", ec="k", lw=0.6, zorder=4))
     ax.set_xlim(x - VIEW_HALF_M, x + VIEW_HALF_M)
     ax.set_ylim(y - VIEW_HALF_M, y + VIEW_HALF_M)
     ax.set_aspect("equal")
     ax.tick_params(labelsize=6)
-    return lc
+    return plt.cm.ScalarMappable(norm=plt.Normalize(0, 1), cmap=CMAP)
 
 
 def save(fig, dest: Path, name: str) -> List[Path]:
@@ -201,7 +206,7 @@ def bev_figure(traces, seed, steps, net, traffic, dest: Path) -> List[Path]:
                          f"{100 * sh['navigation']:.0f} % · LiDAR {100 * sh['lidar']:.0f} %", fontsize=7)
     if lc is not None:
         fig.colorbar(lc, ax=[a for row in axes for a in row], label="beam saliency (normalised per panel)", shrink=0.8)
-    fig.suptitle(f"Policy saliency, seed {seed}")
+    fig.suptitle(f"Policy saliency, seed {seed}", y=1.02)
     return save(fig, dest, "saliency_bev")
 
 
