@@ -30,8 +30,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from analysis.trace_figures import TraceError, labelled_files, save  # noqa: E402
+
 matplotlib.rcParams["svg.fonttype"] = "none"
-FORMATS = ("png", "pdf", "svg")
 CONSTANT_STD = 1e-6  # a dimension whose standard deviation over the steps is below this is constant
 
 
@@ -89,26 +90,7 @@ def figure(results: Dict[str, dict], dest: Path) -> List[Path]:
         ax.set_ylabel("latent dimension")
     fig.colorbar(im, ax=list(axes[0]), label="normalised cross-correlation", shrink=0.85)
     fig.suptitle("Latent cross-correlation", y=1.06)
-    dest.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for fmt in FORMATS:
-        p = dest / f"latent_correlation.{fmt}"
-        fig.savefig(p, dpi=120, bbox_inches="tight")
-        paths.append(p)
-    plt.close(fig)
-    return paths
-
-
-def parse_labelled(items: List[str]) -> Dict[str, str]:
-    out = {}
-    for item in items:
-        label, sep, path = item.partition("=")
-        if not sep or not label or not path:
-            raise LatentError(f"'{item}': expected LABEL=FILE (e.g. dreamerv3=runs/figs/latent.csv)")
-        if label in out:
-            raise LatentError(f"label '{label}' given twice")
-        out[label] = path
-    return out
+    return save(fig, dest, "latent_correlation")
 
 
 def main(argv=None) -> int:
@@ -117,11 +99,11 @@ def main(argv=None) -> int:
     ap.add_argument("--dest", help="folder for the figure and the JSON (default: beside the first file)")
     a = ap.parse_args(argv)
     try:
-        files = parse_labelled(a.latents)
+        files = labelled_files(a.latents, "the latent traces")
         results = {label: correlation(read_latent(path)) for label, path in files.items()}
         dest = Path(a.dest) if a.dest else Path(next(iter(files.values()))).resolve().parent
         written = figure(results, dest)
-    except LatentError as err:
+    except (LatentError, TraceError) as err:
         print(f"analysis.latent_figures: {err}", file=sys.stderr)
         return 2
     summary = {label: {k: v for k, v in r.items() if k != "matrix"} | {"file": files[label]}

@@ -39,10 +39,10 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
-from analysis.trace_figures import TraceError, lanes  # noqa: E402
+from analysis.trace_figures import FORMATS, TraceError, labelled_files, lanes, save  # noqa: E402
 
 matplotlib.rcParams["svg.fonttype"] = "none"
-FORMATS = ("png", "pdf", "svg")
+
 OBS_DIM = 259
 LIDAR_FIRST, LIDAR_BEAMS, LIDAR_RANGE_M = 19, 240, 50.0  # docs/task.md, observation table
 GROUPS = {"ego": slice(0, 9), "navigation": slice(9, 19), "lidar": slice(19, 259)}
@@ -173,17 +173,6 @@ def panel(ax, ep, i: int, lane_shapes, traffic_boxes: Optional[np.ndarray]):
     return plt.cm.ScalarMappable(norm=plt.Normalize(0, 1), cmap=CMAP)
 
 
-def save(fig, dest: Path, name: str) -> List[Path]:
-    dest.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for fmt in FORMATS:
-        p = dest / f"{name}.{fmt}"
-        fig.savefig(p, dpi=120, bbox_inches="tight")
-        paths.append(p)
-    plt.close(fig)
-    return paths
-
-
 def bev_figure(traces, seed, steps, net, traffic, dest: Path) -> List[Path]:
     lane_shapes = lanes(net)
     fig, axes = plt.subplots(len(traces), len(steps), figsize=(3.4 * len(steps) + 0.8, 3.6 * len(traces)),
@@ -227,18 +216,6 @@ def beams_figure(traces, dest: Path) -> List[Path]:
     return save(fig, dest, "saliency_beams")
 
 
-def parse_labelled(items: List[str], what: str) -> Dict[str, str]:
-    out = {}
-    for item in items or []:
-        label, sep, path = item.partition("=")
-        if not sep or not label or not path:
-            raise SaliencyError(f"'{item}': expected LABEL=FILE for {what}")
-        if label in out:
-            raise SaliencyError(f"label '{label}' given twice for {what}")
-        out[label] = path
-    return out
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python3 -m analysis.saliency_figures", description=__doc__.split("\n\n")[0])
     ap.add_argument("saliency", nargs="+", metavar="LABEL=FILE", help="a saliency trace of lidarad eval --trace-saliency")
@@ -249,8 +226,8 @@ def main(argv=None) -> int:
     ap.add_argument("--dest", help="folder for the figures (default: beside the first file)")
     a = ap.parse_args(argv)
     try:
-        files = parse_labelled(a.saliency, "the saliency traces")
-        traffic = parse_labelled(a.traffic, "--traffic")
+        files = labelled_files(a.saliency, "the saliency traces")
+        traffic = labelled_files(a.traffic, "--traffic")
         unknown = sorted(set(traffic) - set(files))
         if unknown:
             raise SaliencyError(f"--traffic for unknown label(s) {', '.join(unknown)}")

@@ -103,6 +103,19 @@ def compactness(episodes: Dict[int, Dict[str, np.ndarray]], cell: float, max_k: 
     return rows
 
 
+def labelled_files(items: Sequence[str], what: str) -> Dict[str, str]:
+    """{label: path} of command-line arguments LABEL=FILE (one per agent of a comparison figure)."""
+    out = {}
+    for item in items or []:
+        label, sep, path = item.partition("=")
+        if not sep or not label or not path:
+            raise TraceError(f"'{item}': expected LABEL=FILE for {what} (e.g. dreamerv3=runs/figs/dv3.csv)")
+        if label in out:
+            raise TraceError(f"label '{label}' given twice for {what}")
+        out[label] = path
+    return out
+
+
 def save(fig, dest: Path, name: str) -> List[Path]:
     dest.mkdir(parents=True, exist_ok=True)
     paths = []
