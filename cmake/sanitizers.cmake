@@ -32,10 +32,11 @@ if(LIDARAD_SANITIZE)
   endif()
 endif()
 
-# Per-test time limit of ctest (seconds): the learning tests (a world model trained for minutes)
+# Per-test time limit of ctest (seconds): the learning tests (a world model trained for minutes;
+# Train.DreamerV3LearnsToDriveOnStraightRoad ran past 900 s on a 2-core AMD EPYC in session 7)
 # run several times slower instrumented (docs/safety.md, "Sanitizer build").
 if(LIDARAD_SANITIZE)
   set(LIDARAD_TEST_TIMEOUT 3600)
 else()
-  set(LIDARAD_TEST_TIMEOUT 900)
+  set(LIDARAD_TEST_TIMEOUT 1800)
 endif()
