@@ -127,6 +127,23 @@ TEST(LidarAdAgent, ParametrisationsComposeAsRawm) {
   EXPECT_TRUE(torch::allclose(d.residual, torch::atanh(x) - torch::atanh(prev), 1e-5, 1e-6));
 }
 
+// Prop. 2's bound: an exploring sample beyond [-1, 1] (mean in (-1, 1) plus noise) still gives
+// |du| <= delta, and the gradient passes the clamp (the pathwise actor gradient needs it)
+TEST(LidarAdAgent, ExploredResidualIsBoundedByDelta) {
+  RawmOptions o;
+  o.max_residual = 0.25;
+  const LatentTanhResidualActions residual(o);
+  const auto prev = torch::tensor({{0.1f, -0.2f, 0.0f}});
+  auto x = torch::tensor({{3.0f, -2.5f, 0.4f}}).requires_grad_(true);
+  const auto c = residual.compose(x, prev);
+  EXPECT_NEAR(c.residual[0][0].item<float>(), 0.25f, 1e-6);
+  EXPECT_NEAR(c.residual[0][1].item<float>(), -0.25f, 1e-6);
+  EXPECT_NEAR(c.residual[0][2].item<float>(), 0.1f, 1e-6);
+  EXPECT_TRUE(torch::allclose(c.action, torch::tanh(torch::atanh(prev) + c.residual.detach()), 1e-5, 1e-6));
+  c.residual.sum().backward();
+  EXPECT_TRUE(torch::allclose(x.grad(), torch::full_like(x, 0.25)));
+}
+
 // the input width of a head: the second size of its first weight matrix
 int64_t head_input_width(const torch::nn::Module& head) {
   for (const auto& p : head.parameters())
