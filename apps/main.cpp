@@ -135,6 +135,8 @@ int main(int argc, char** argv) {
   tr->add_option("--checkpoint-every", train.checkpoint_every, "env steps between checkpoints")
       ->check(integer_at_least(1))
       ->capture_default_str();
+  tr->add_flag("--keep-eval-checkpoints", train.keep_eval_checkpoints,
+               "also keep the agent of every evaluation as checkpoints/eval_N (never pruned; for eval --checkpoint and the probes)");
   tr->add_option("--log-every", train.log_every, "env steps between metrics.jsonl records and progress lines")
       ->check(integer_at_least(1))
       ->capture_default_str();

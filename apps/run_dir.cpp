@@ -152,17 +152,36 @@ std::string RunDir::latest_checkpoint() const {
   return fs::exists(dir / "trainer.json") ? dir.string() : "";
 }
 
-std::string RunDir::write_checkpoint(long long env_step, const std::function<void(const std::string&)>& fill,
-                                     int keep) const {
-  const fs::path root = checkpoints();
-  const fs::path final_dir = checkpoint(env_step);
-  const fs::path tmp = root / (final_dir.filename().string() + ".tmp");
+std::string RunDir::eval_checkpoint(long long env_step) const {
+  return (fs::path(checkpoints()) / ("eval_" + std::to_string(env_step))).string();
+}
+
+namespace {
+
+// fills final_dir's temporary twin, writes its checksums, then renames it into place
+void write_folder_atomically(const fs::path& final_dir, const std::function<void(const std::string&)>& fill) {
+  const fs::path tmp = final_dir.parent_path() / (final_dir.filename().string() + ".tmp");
   fs::remove_all(tmp);
   fs::create_directories(tmp);
   fill(tmp.string());
   write_checksums(tmp.string());  // last: a folder with a complete manifest is a complete checkpoint
   fs::remove_all(final_dir);
   fs::rename(tmp, final_dir);
+}
+
+}  // namespace
+
+std::string RunDir::write_eval_checkpoint(long long env_step, const std::function<void(const std::string&)>& fill) const {
+  const fs::path final_dir = eval_checkpoint(env_step);
+  write_folder_atomically(final_dir, fill);
+  return final_dir.string();
+}
+
+std::string RunDir::write_checkpoint(long long env_step, const std::function<void(const std::string&)>& fill,
+                                     int keep) const {
+  const fs::path root = checkpoints();
+  const fs::path final_dir = checkpoint(env_step);
+  write_folder_atomically(final_dir, fill);
   // the pointer to the newest complete checkpoint moves last, atomically
   write_text_atomically((root / "latest").string(), final_dir.filename().string() + "\n");
   std::vector<std::pair<long long, fs::path>> all;

@@ -19,6 +19,8 @@ namespace lidarad::apps {
 ///   summary.json           evaluation runs: the summary over episodes
 ///   checkpoints/latest     the name of the newest complete checkpoint folder
 ///   checkpoints/step_N/    trainer.json, agent/ (the agent's archives), checksums.json
+///   checkpoints/eval_N/    as step_N: the agent an evaluation at env step N scored
+///                          (train --keep-eval-checkpoints; never pruned, never `latest`)
 class RunDir {
  public:
   explicit RunDir(std::string root) : root_(std::move(root)) {}
@@ -31,6 +33,8 @@ class RunDir {
   std::string checkpoints() const;
   /// checkpoints/step_N for env step N (whether or not it exists)
   std::string checkpoint(long long env_step) const;
+  /// checkpoints/eval_N for env step N (whether or not it exists)
+  std::string eval_checkpoint(long long env_step) const;
 
   /// Whether a run was started here (config.yaml exists).
   bool holds_run() const;
@@ -43,6 +47,10 @@ class RunDir {
   /// Returns the final folder.
   std::string write_checkpoint(long long env_step, const std::function<void(const std::string& dir)>& fill,
                                int keep = 2) const;
+  /// Writes checkpoints/eval_N as write_checkpoint writes step_N (atomically, with checksums), but
+  /// neither moves `latest` nor prunes: a record of the agent an evaluation scored, for `lidarad
+  /// eval --checkpoint` and the probes. Returns the final folder.
+  std::string write_eval_checkpoint(long long env_step, const std::function<void(const std::string& dir)>& fill) const;
 
  private:
   std::string root_;

@@ -116,11 +116,16 @@ TrainerState trainer_from_json(const nlohmann::json& j) {
   return s;
 }
 
-void save_checkpoint(const RunDir& run, const model::Agent& agent, const TrainerState& st) {
-  run.write_checkpoint(st.env_steps, [&](const std::string& dir) {
+// writes the agent and the trainer counters into a checkpoint folder
+std::function<void(const std::string&)> checkpoint_contents(const model::Agent& agent, const TrainerState& st) {
+  return [&agent, &st](const std::string& dir) {
     agent.save((fs::path(dir) / "agent").string());
     write_text_atomically((fs::path(dir) / "trainer.json").string(), to_json(st).dump(2) + "\n");
-  });
+  };
+}
+
+void save_checkpoint(const RunDir& run, const model::Agent& agent, const TrainerState& st) {
+  run.write_checkpoint(st.env_steps, checkpoint_contents(agent, st));
 }
 
 }  // namespace
@@ -348,6 +353,12 @@ TrainResult run_train(const TrainOptions& given) {
     if (st.env_steps >= st.next_eval && st.env_steps < o.steps && !stop.requested()) {
       run_evaluation();
       st.next_eval += o.eval_every > 0 ? o.eval_every : o.steps;
+      if (o.keep_eval_checkpoints) {
+        std::ostringstream rs;
+        rs << seed_rng;
+        st.seed_rng = rs.str();
+        run.write_eval_checkpoint(st.env_steps, checkpoint_contents(*agent, st));
+      }
     }
     if (st.env_steps >= st.next_checkpoint || stop.requested()) {
       std::ostringstream rs;
@@ -363,6 +374,7 @@ TrainResult run_train(const TrainOptions& given) {
   rs << seed_rng;
   st.seed_rng = rs.str();
   save_checkpoint(run, *agent, st);
+  if (!result.interrupted && o.keep_eval_checkpoints) run.write_eval_checkpoint(st.env_steps, checkpoint_contents(*agent, st));
   if (o.progress && result.interrupted)
     std::printf("[train] interrupted at env step %lld: checkpoint written; continue with --resume %s\n", st.env_steps, o.out.c_str());
   result.env_steps = st.env_steps;

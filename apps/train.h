@@ -32,6 +32,9 @@ struct TrainOptions {
   /// deterministic evaluation only).
   bool eval_stochastic = false;
   long long checkpoint_every = 10000;  ///< env steps between checkpoints
+  /// Also keep the agent of every evaluation as checkpoints/eval_N (never pruned; ~50 MB each for
+  /// the small world model), so that a lost evaluation can be traced and probed afterwards.
+  bool keep_eval_checkpoints = false;
   long long log_every = 1000;        ///< env steps between metrics.jsonl records
   std::string device = "cpu";        ///< cpu | cuda
   cosim::EnvOptions env;             ///< backend, LiDAR options
@@ -51,6 +54,7 @@ struct TrainOptions {
     v("eval_episodes", o.eval_episodes);
     v("eval_stochastic", o.eval_stochastic);
     v("checkpoint_every", o.checkpoint_every);
+    v("keep_eval_checkpoints", o.keep_eval_checkpoints);
     v("log_every", o.log_every);
     v("device", o.device);
     v("backend", o.env.backend);

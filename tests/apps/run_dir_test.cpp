@@ -60,6 +60,7 @@ TEST(RunDirLayout, NamesEveryFileOfTheRun) {
   EXPECT_EQ(run.summary(), "runs/x/summary.json");
   EXPECT_EQ(run.checkpoints(), "runs/x/checkpoints");
   EXPECT_EQ(run.checkpoint(2500), "runs/x/checkpoints/step_2500");
+  EXPECT_EQ(run.eval_checkpoint(2500), "runs/x/checkpoints/eval_2500");
 }
 
 TEST(RunDirLayout, WriteCheckpointCompletesTheFolderMovesLatestAndKeepsTheNewest) {
@@ -88,6 +89,30 @@ TEST(RunDirLayout, WriteCheckpointCompletesTheFolderMovesLatestAndKeepsTheNewest
   // a latest pointer naming a folder without trainer.json is no checkpoint
   fs::remove(fs::path(run.checkpoint(300)) / "trainer.json");
   EXPECT_EQ(run.latest_checkpoint(), "");
+  fs::remove_all(dir);
+}
+
+// an evaluation's checkpoint is complete and checksummed like step_N, but it neither moves
+// `latest` nor is pruned, and it does not count among the step_N folders that are kept
+TEST(RunDirLayout, EvalCheckpointsAreKeptApartFromLatestAndPruning) {
+  const std::string dir = testing::temp_dir("run_dir_eval_ck");
+  const RunDir run(dir);
+  write_all(run.config(), "train: {agent: sac}\n");
+  auto fill = [](const std::string& tmp) { write_all(fs::path(tmp) / "trainer.json", "{}\n"); };
+  for (long long step : {100, 200, 300}) {
+    run.write_checkpoint(step, fill);
+    EXPECT_EQ(run.write_eval_checkpoint(step + 5, fill), run.eval_checkpoint(step + 5));
+    EXPECT_EQ(run.latest_checkpoint(), run.checkpoint(step));
+  }
+  for (long long step : {105, 205, 305}) {
+    EXPECT_EQ(verify_error(run.eval_checkpoint(step)), "") << step;
+    EXPECT_FALSE(fs::exists(run.eval_checkpoint(step) + ".tmp")) << step;
+  }
+  EXPECT_FALSE(fs::exists(run.checkpoint(100)));
+  EXPECT_TRUE(fs::exists(run.checkpoint(200)));
+  const CheckpointRef one = resolve_checkpoint(run.eval_checkpoint(105));
+  EXPECT_EQ(one.checkpoint, run.eval_checkpoint(105));
+  EXPECT_TRUE(fs::equivalent(one.run.config(), run.config()));
   fs::remove_all(dir);
 }
 

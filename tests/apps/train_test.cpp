@@ -22,6 +22,7 @@
 #include "apps/agent_factory.h"
 #include "apps/agent_policy.h"
 #include "apps/eval.h"
+#include "apps/run_dir.h"
 #include "apps/scenario_loader.h"
 #include "core/error.h"
 #include "support/test_paths.h"
@@ -82,6 +83,49 @@ TEST(Train, RunsCheckpointsAndResumes) {
   const auto b = run_train(r);
   EXPECT_EQ(b.env_steps, 450);
   EXPECT_GE(b.updates, a.updates + 140);
+}
+
+// --keep-eval-checkpoints: one eval_N folder per evaluation (eval records of metrics.jsonl), each
+// an agent that loads and scores the same deterministic return as the evaluation that logged it;
+// the option is stored with the run, so a resumed run keeps them too
+TEST(Train, KeepEvalCheckpointsStoresTheAgentOfEveryEvaluation) {
+  TrainOptions o = small_sac_run("train-eval-ck", 5);
+  o.density = 0.0;
+  o.steps = 150;
+  o.eval_every = 0;  // only at the end: the first episode outlasts the run
+  o.checkpoint_every = 50;
+  o.log_every = 50;
+  o.keep_eval_checkpoints = true;
+  run_train(o);
+  TrainOptions r;
+  r.resume = o.out;
+  r.steps = 300;
+  r.steps_given = true;
+  r.progress = false;
+  run_train(r);
+  std::vector<std::pair<long long, double>> evals;
+  std::ifstream m(o.out + "/metrics.jsonl");
+  for (std::string line; std::getline(m, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] == "eval") evals.emplace_back(j["env_step"].get<long long>(), j["eval/return"].get<double>());
+  }
+  ASSERT_EQ(evals.size(), 2u);
+  const RunDir run(o.out);
+  for (const auto& [step, ret] : evals) {
+    ASSERT_TRUE(std::filesystem::exists(run.eval_checkpoint(step))) << step;
+    EvalOptions e;
+    e.scenario = o.scenario;
+    e.density = 0.0;
+    e.checkpoint = run.eval_checkpoint(step);
+    e.episodes = 1;
+    e.progress = false;
+    EXPECT_NEAR(run_eval(e).summary.reward.mean, ret, 1e-6) << step;
+  }
+  // the step_N checkpoints are still pruned to the two newest
+  int steps_kept = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(run.checkpoints()))
+    steps_kept += entry.path().filename().string().rfind("step_", 0) == 0;
+  EXPECT_EQ(steps_kept, 2);
 }
 
 // SIGINT / SIGTERM end the run at the next env step with a checkpoint, and skip the evaluation
