@@ -52,7 +52,7 @@ def curves(e, budget, out_root, dest):
         for m in e.methods:
             if not m.learned:
                 continue
-            per_seed = [eval_records(r.dir) for r in runs if r.scenario_name == sc and r.method.label == m.label]
+            per_seed = [eval_records(r.train_dir) for r in runs if r.scenario_name == sc and r.method.label == m.label]
             per_seed = [recs for recs in per_seed if recs]
             if not per_seed:
                 continue

@@ -8,13 +8,22 @@ the runs out.
     mpirun -np N /usr/bin/python3 -m analysis.run EXPERIMENT.yaml ...   each rank takes its share
     sbatch --array=0-(N-1) analysis/slurm/experiment.sbatch EXPERIMENT.yaml   (see that file)
 
-Runs live under OUT/<experiment>/<budget>/<scenario>/<method>_s<seed>/ (the train run) with
-test_d<density>/ inside (the evaluations). A run whose tests all hold a summary.json is skipped;
-a train run with a checkpoint is resumed (`--resume`); an evaluation without its summary.json is
-done again. One run's failure is reported (with its log) and the others go on; the exit status is
-1 when any failed. libsumo is one per process, so runs are separate `lidarad` processes.
+A training is shared by every experiment that trains the same thing: it lives under
+OUT/_train/<scenario>/<agent>_<key>_s<seed>/, where <key> is a hash of the agent, its resolved
+option file, the scenario, the training density and the budget's steps and evaluation settings.
+So Table II, Table IV and the training curves train each (method, scenario, seed) once, as the
+paper does (train at 0.20, test at each density). The evaluations of an experiment live under
+OUT/<experiment>/<budget>/<scenario>/<method>_s<seed>/test_d<density>/. A run whose tests all hold
+a summary.json is skipped; a training with a checkpoint is resumed (`--resume`); an evaluation
+without its summary.json is done again. A training is locked (flock on <train dir>.lock) while it
+runs, so two processes that need it train it once. One run's failure is reported (with its log)
+and the others go on; the exit status is 1 when any failed. libsumo is one per process, so runs are
+separate `lidarad` processes.
 """
 import argparse
+import fcntl
+import hashlib
+import json
 import os
 import shutil
 import subprocess
@@ -47,7 +56,8 @@ class Run:
     budget: exp_mod.Budget
     train_density: Optional[float]
     test_densities: tuple
-    dir: Path                # the train run (or, for idm-mobil, the folder of its evaluations)
+    dir: Path                # the experiment's folder of this run: its evaluations test_d*/
+    train_dir: Optional[Path] = None  # the (shared) training run; None for idm-mobil
 
     @property
     def scenario_name(self) -> str:
@@ -60,14 +70,38 @@ class Run:
         return all(summary(self.test_dir(d)) is not None for d in self.test_densities)
 
 
+def resolved_agent_options(m: exp_mod.Method) -> Optional[dict]:
+    """The method's recipe file with its `set:` overrides applied, or None for built-in defaults."""
+    if not m.config and not m.overrides:
+        return None
+    base = (yaml.safe_load((REPO / m.config).read_text()) if m.config else {}) or {}
+    for dotted, value in m.overrides.items():
+        node = base
+        parts = dotted.split(".")
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        node[parts[-1]] = value
+    return base
+
+
+def train_key(m: exp_mod.Method, scenario: str, train_density: Optional[float], budget: exp_mod.Budget) -> str:
+    """What makes two trainings the same (the seed aside): 10 hex digits of a SHA-1."""
+    what = {"agent": m.agent, "options": resolved_agent_options(m), "scenario": scenario,
+            "train_density": train_density, "steps": budget.steps, "eval_every": budget.eval_every,
+            "eval_episodes": budget.eval_episodes}
+    return hashlib.sha1(json.dumps(what, sort_keys=True).encode()).hexdigest()[:10]
+
+
 def plan(e: exp_mod.Experiment, budget: exp_mod.Budget, out: Path) -> List[Run]:
     """Every run of the experiment, in a fixed order (scenario, method, seed)."""
     runs = []
     for sc in e.scenarios:
         for m in e.methods:
+            key = train_key(m, sc, e.train_density, budget) if m.learned else None
             for s in e.seeds_of(budget):
                 d = out / e.name / budget.name / Path(sc).stem / f"{m.label}_s{s}"
-                runs.append(Run(m, sc, s, budget, e.train_density, tuple(e.test_densities), d))
+                t = out / "_train" / Path(sc).stem / f"{m.agent}_{key}_s{s}" if m.learned else None
+                runs.append(Run(m, sc, s, budget, e.train_density, tuple(e.test_densities), d, t))
     return runs
 
 
@@ -86,59 +120,60 @@ def shard_of(args_shard: Optional[str]):
 
 
 def agent_config_file(run: Run) -> Optional[str]:
-    """The recipe file of the run's method, with its `set:` overrides applied (written beside the run)."""
+    """The recipe file of the run's method, with its `set:` overrides applied (written beside the training)."""
     m = run.method
     if not m.overrides:
         return str(REPO / m.config) if m.config else None
-    base = yaml.safe_load((REPO / m.config).read_text()) if m.config else {}
-    base = base or {}
-    for dotted, value in m.overrides.items():
-        node = base
-        parts = dotted.split(".")
-        for p in parts[:-1]:
-            node = node.setdefault(p, {})
-        node[parts[-1]] = value
-    path = run.dir.parent / f"{m.label}.agent.yaml"
+    path = run.train_dir.parent / f"{run.train_dir.name}.agent.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(f".tmp{os.getpid()}")
-    tmp.write_text(yaml.safe_dump(base, sort_keys=True))
+    tmp.write_text(yaml.safe_dump(resolved_agent_options(m), sort_keys=True))
     os.replace(tmp, path)
     return str(path)
 
 
-def commands(run: Run, lidarad: str, device: str) -> List[tuple]:
-    """The (command, log file, folder to clear first) steps still to do for `run`, in order."""
-    steps = []
+def train_commands(run: Run, lidarad: str, device: str) -> List[tuple]:
+    """The (command, log file, folder to clear first) steps still to do for the run's training."""
+    if not run.method.learned:
+        return []
     b = run.budget
-    if run.method.learned:
-        step = latest_checkpoint_step(run.dir)
-        if step >= b.steps:
-            pass  # trained
-        elif step > 0:
-            steps.append(([lidarad, "--threads", "1", "train", "--resume", str(run.dir), "--steps", str(b.steps)],
-                          run.dir.with_suffix(".log"), None))
-        else:
-            cmd = [lidarad, "--threads", "1", "train", "--agent", run.method.agent, "--scenario", run.scenario,
-                   "--seed", str(run.seed), "--steps", str(b.steps), "--eval-every", str(b.eval_every),
-                   "--eval-episodes", str(b.eval_episodes), "--checkpoint-every", str(max(1, min(b.steps, 10000))),
-                   "--device", device, "--out", str(run.dir)]
-            if run.train_density is not None:
-                cmd += ["--density", str(run.train_density)]
-            cfg = agent_config_file(run)
-            if cfg:
-                cmd += ["--config", cfg]
-            steps.append((cmd, run.dir.with_suffix(".log"), run.dir))  # a run without a checkpoint starts over
+    step = latest_checkpoint_step(run.train_dir)
+    if step >= b.steps:
+        return []  # trained
+    if step > 0:
+        return [([lidarad, "--threads", "1", "train", "--resume", str(run.train_dir), "--steps", str(b.steps)],
+                 run.train_dir.with_suffix(".log"), None)]
+    cmd = [lidarad, "--threads", "1", "train", "--agent", run.method.agent, "--scenario", run.scenario,
+           "--seed", str(run.seed), "--steps", str(b.steps), "--eval-every", str(b.eval_every),
+           "--eval-episodes", str(b.eval_episodes), "--checkpoint-every", str(max(1, min(b.steps, 10000))),
+           "--device", device, "--out", str(run.train_dir)]
+    if run.train_density is not None:
+        cmd += ["--density", str(run.train_density)]
+    cfg = agent_config_file(run)
+    if cfg:
+        cmd += ["--config", cfg]
+    return [(cmd, run.train_dir.with_suffix(".log"), run.train_dir)]  # a run without a checkpoint starts over
+
+
+def test_commands(run: Run, lidarad: str) -> List[tuple]:
+    """The evaluation steps still to do for `run`, one per test density without its summary.json."""
+    steps = []
     for d in run.test_densities:
         t = run.test_dir(d)
         if summary(t) is not None:
             continue
-        cmd = [lidarad, "--threads", "1", "eval", "--scenario", run.scenario, "--episodes", str(b.test_episodes),
+        cmd = [lidarad, "--threads", "1", "eval", "--scenario", run.scenario, "--episodes", str(run.budget.test_episodes),
                "--out", str(t)]
-        cmd += ["--checkpoint", str(run.dir)] if run.method.learned else ["--policy", "idm-mobil"]
+        cmd += ["--checkpoint", str(run.train_dir)] if run.method.learned else ["--policy", "idm-mobil"]
         if d is not None:
             cmd += ["--density", str(d)]
         steps.append((cmd, t.with_suffix(".log"), t))
     return steps
+
+
+def commands(run: Run, lidarad: str, device: str) -> List[tuple]:
+    """The (command, log file, folder to clear first) steps still to do for `run`, in order."""
+    return train_commands(run, lidarad, device) + test_commands(run, lidarad)
 
 
 def format_eta(seconds: Optional[float]) -> str:
@@ -199,18 +234,29 @@ def execute(run: Run, lidarad: str, device: str, progress: Progress) -> Optional
     """Does what is left of `run`; returns None or the failure's description."""
     progress.start()
     t0 = time.time()
+
+    def call(steps) -> Optional[str]:
+        for cmd, log, clear in steps:
+            if clear is not None and clear.exists():
+                shutil.rmtree(clear)
+            log.parent.mkdir(parents=True, exist_ok=True)
+            with open(log, "a") as f:
+                f.write("$ " + " ".join(cmd) + "\n")
+                f.flush()
+                rc = subprocess.call(cmd, stdout=f, stderr=subprocess.STDOUT, cwd=REPO)
+            if rc != 0:
+                return f"{run.dir}: exit status {rc} of `{' '.join(cmd[3:5])} ...` (log: {log})"
+        return None
+
     error = None
-    for cmd, log, clear in commands(run, lidarad, device):
-        if clear is not None and clear.exists():
-            shutil.rmtree(clear)
-        log.parent.mkdir(parents=True, exist_ok=True)
-        with open(log, "a") as f:
-            f.write("$ " + " ".join(cmd) + "\n")
-            f.flush()
-            rc = subprocess.call(cmd, stdout=f, stderr=subprocess.STDOUT, cwd=REPO)
-        if rc != 0:
-            error = f"{run.dir}: exit status {rc} of `{' '.join(cmd[3:5])} ...` (log: {log})"
-            break
+    if run.method.learned:
+        # one process trains a shared training; the others wait here, then find it trained
+        run.train_dir.parent.mkdir(parents=True, exist_ok=True)
+        with open(run.train_dir.with_suffix(".lock"), "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            error = call(train_commands(run, lidarad, device))
+    if error is None:
+        error = call(test_commands(run, lidarad))
     progress.end(run, error is None, time.time() - t0)
     return error
 

@@ -45,7 +45,7 @@ def run_value(run, metric: str, density) -> Optional[float]:
     """One run's value of `metric` (analysis.experiment.METRICS) at test density `density`, or None."""
     key, scale = exp_mod.METRICS[metric]
     if metric == "nAUC":
-        recs = eval_records(run.dir)
+        recs = eval_records(run.train_dir) if run.train_dir is not None else None  # idm-mobil: no training
         return normalized_auc(recs, run.budget.steps) if recs else None
     s = summary(run.test_dir(density))
     if s is None:
@@ -57,7 +57,7 @@ def cell(runs, metric: str, density) -> Dict:
     vals, dirs, missing = [], [], []
     for r in runs:
         v = run_value(r, metric, density)
-        src = str(r.dir if metric == "nAUC" else r.test_dir(density))
+        src = str((r.train_dir or r.dir) if metric == "nAUC" else r.test_dir(density))
         if v is None:
             missing.append(src)
         else:

@@ -8,3 +8,5 @@ lidar_ad:
   rawm:
     max_residual: 0.25
     eps: 0.02
+  arc:
+    horizon: 10  # the default K, written out so that the K sweep's K10 is Table III's training

@@ -97,6 +97,37 @@ class ExperimentFiles(unittest.TestCase):
             self.assertIn("small", e.budgets, f)
 
 
+class SharedTrainings(unittest.TestCase):
+    """Experiments that train the same (agent, options, scenario, density, budget, seed) share one training."""
+
+    def train_dirs(self, name, budget="session"):
+        e = experiment.load(SOURCE_DIR / "analysis" / "experiments" / f"{name}.yaml")
+        from analysis.run import plan
+        return {(r.method.label, r.scenario_name, r.seed): r.train_dir
+                for r in plan(e, e.budget(budget), Path("/tmp/lidarad-shared"))}
+
+    def test_table_iv_and_the_curves_reuse_table_ii_trainings(self):
+        t2, t4, cu = self.train_dirs("table2_overall"), self.train_dirs("table4_generalization"), self.train_dirs("curves_mixed")
+        for m in ["dreamerv3", "r2dreamer", "lidar-ad"]:
+            for sc in ["mixed", "roundabout", "t_intersection"]:
+                self.assertEqual(t4[(m, sc, 1)], t2[(m, sc, 1)], (m, sc))
+        for m in ["sac", "ppo", "dreamerv3", "r2dreamer", "lidar-ad"]:
+            self.assertEqual(cu[(m, "mixed", 1)], t2[(m, "mixed", 1)], m)
+        self.assertIsNone(t2[("idm-mobil", "mixed", 1)])
+        # another budget, seed or scenario is another training
+        small = self.train_dirs("table2_overall", "small")
+        self.assertNotEqual(small[("dreamerv3", "mixed", 1)], t2[("dreamerv3", "mixed", 1)])
+        self.assertNotEqual(small[("dreamerv3", "mixed", 1)], small[("dreamerv3", "mixed", 2)])
+        self.assertNotEqual(t2[("dreamerv3", "mixed", 1)], t2[("dreamerv3", "roundabout", 1)])
+
+    def test_the_k_sweep_shares_only_its_default_horizon_with_table_iii(self):
+        t3, k = self.train_dirs("table3_ablation"), self.train_dirs("arccl_horizon")
+        self.assertEqual(k[("K10", "mixed", 1)], t3[("lidar-ad", "mixed", 1)])
+        others = {k[(label, "mixed", 1)] for label in ["K1", "K5", "K15"]} | {t3[(m, "mixed", 1)] for m in
+                  ["lidar-ad", "lidar-ad-no-dlir", "lidar-ad-no-resact", "lidar-ad-no-rawm-emb", "lidar-ad-no-arc"]}
+        self.assertEqual(len(others), 8)  # three horizons and five ablation trainings, all apart
+
+
 class ProgressEta(unittest.TestCase):
     def test_eta_weighs_each_remaining_run_by_the_mean_of_its_method(self):
         from analysis.run import Progress, Run
