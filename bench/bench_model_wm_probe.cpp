@@ -14,7 +14,11 @@
 // for every step t, the real reward r_t and termination beside what the model predicts from its
 // posterior of o_t (reward, P(continue)), and the imagined return and P(alive) over the next H
 // steps when the model is given the actions the policy really took (open loop from o_t) beside
-// the real return of those steps. It shows whether the model sees a crash coming.
+// the real return of those steps. It shows whether the model sees a crash coming. The last two
+// columns set the critic's value V(s_t) (agents without critic_context) beside G_t, the real
+// discounted return to go (gamma of the agent) of the rest of the episode: where V far exceeds G
+// near the goal, reaching the goal looks like a loss to the actor.
+#include <cmath>
 #include <cstdio>
 #include <algorithm>
 #include <filesystem>
@@ -148,8 +152,12 @@ int main(int argc, char** argv) {
       reward = r.reward;
       if (r.terminated || r.truncated) end = r.terminated ? lidarad::cosim::to_string(r.info.reason) : "horizon";
     }
-    std::printf("%4s %7s %7s %7s %6s %6s | %8s %8s %-12s | %8s %8s | %9s %9s %9s\n", "t", "obs0", "obs1", "obs2", "acc",
-                "steer", "r_t", "r_pred", "end_t", "P(cont)", "", "real_H", "imag_H", "P(alive)");
+    std::printf("%4s %7s %7s %7s %6s %6s | %8s %8s %-12s | %8s %8s | %9s %9s %9s | %8s %8s\n", "t", "obs0", "obs1", "obs2",
+                "acc", "steer", "r_t", "r_pred", "end_t", "P(cont)", "", "real_H", "imag_H", "P(alive)", "V", "G");
+    // G_t = sum_k gamma^k r_{t+1+k}: the real discounted return after o_t
+    std::vector<double> to_go(ep.size(), 0.0);
+    for (size_t t = ep.size() - 1; t-- > 0;) to_go[t] = ep[t + 1].reward + gamma * to_go[t + 1];
+    const bool plain_critic = !agent->options().critic_context;
     for (size_t t = 0; t < ep.size(); ++t) {
       const auto [r_pred, cont] = heads(ep[t].state);
       double real_h = 0.0, imag_h = 0.0, alive_h = 1.0;
@@ -164,9 +172,10 @@ int main(int argc, char** argv) {
         alive_h *= alive_k;
         prev = a;
       }
-      std::printf("%4zu %7.4f %7.4f %7.4f %6.3f %6.3f | %8.4f %8.4f %-12s | %8.3f %8s | %9.3f %9.3f %9.3f\n", t,
+      const double value = plain_critic ? twohot.mean(nets->critic(nets->rssm->feat(ep[t].state))).item<double>() : NAN;
+      std::printf("%4zu %7.4f %7.4f %7.4f %6.3f %6.3f | %8.4f %8.4f %-12s | %8.3f %8s | %9.3f %9.3f %9.3f | %8.2f %8.2f\n", t,
                   ep[t].obs[0], ep[t].obs[1], ep[t].obs[2], ep[t].action.acc, ep[t].action.steer, ep[t].reward, r_pred,
-                  ep[t].end.c_str(), cont, "", real_h, imag_h, alive_h);
+                  ep[t].end.c_str(), cont, "", real_h, imag_h, alive_h, value, to_go[t]);
     }
     return 0;
   }
