@@ -33,6 +33,12 @@ wm::ComposedAction LatentTanhResidualActions::compose(const torch::Tensor& sampl
   return {step.a, du};
 }
 
+torch::Tensor LatentTanhResidualActions::sample_toward(const torch::Tensor& target,
+                                                      const torch::Tensor& prev_action) const {
+  const auto gap = rawm_inverse_action(target, options_.eps) - context(prev_action);
+  return (gap / options_.max_residual).clamp(-1.0, 1.0);
+}
+
 DerivedResidualActions::DerivedResidualActions(const RawmOptions& options) : options_(options) {
   options_.validate();
 }

@@ -22,7 +22,8 @@
 namespace lidarad::model {
 
 /// RAWM's latent-tanh residual actions: the actor sees u_{t-1} = atanh(clip(a_{t-1})), its sample
-/// x becomes du = max_residual * x, and a_t = tanh(u_{t-1} + du) (u clamped to the valid domain).
+/// x, clamped to [-1, 1], becomes du = max_residual * x (so |du| <= delta while exploring too), and
+/// a_t = tanh(u_{t-1} + du) (u clamped to the valid domain).
 class LatentTanhResidualActions : public wm::ActionParametrisation {
  public:
   explicit LatentTanhResidualActions(const RawmOptions& options);
@@ -31,6 +32,10 @@ class LatentTanhResidualActions : public wm::ActionParametrisation {
   /// u_{t-1} = atanh(clip(prev_action, -1 + eps, 1 - eps)), [N, A].
   torch::Tensor context(const torch::Tensor& prev_action) const override;
   wm::ComposedAction compose(const torch::Tensor& sample, const torch::Tensor& prev_action) const override;
+  /// (atanh(clip(target)) - u_{t-1}) / delta, clamped to [-1, 1]: u moves toward the target's
+  /// latent by at most delta per step, so a held target is reached in a few steps and then held
+  /// (a held residual instead ramps u into saturation: docs/lidar-ad.md).
+  torch::Tensor sample_toward(const torch::Tensor& target, const torch::Tensor& prev_action) const override;
 
  private:
   RawmOptions options_;

@@ -236,7 +236,7 @@ ActOutput WorldModelAgent::act(const std::vector<float>& obs, bool explore) {
       hold_left_ = options_.explore_hold_length;
     }
     --hold_left_;
-    sample = hold_sample_;
+    sample = action_param_->sample_toward(hold_sample_, prev_action_);
   }
   auto composed = action_param_->compose(sample, prev_action_);
   auto a_cpu = composed.action.to(torch::kCPU, torch::kFloat64);

@@ -63,10 +63,11 @@ struct WorldModelOptions {
   double entropy = 3e-4;             ///< actor entropy bonus eta
   double actor_min_std = 0.1, actor_max_std = 1.0;  ///< bounded-normal std range
   /// Not DreamerV3's (which explores with its actor from the first step): for the first
-  /// `explore_hold_steps` exploring steps the actor's sample is replaced by a uniform-random one in
-  /// [-1, 1]^A held for `explore_hold_length` steps (or to the episode's end), so the early replay
-  /// shows what sustained actions do (absolute actions: the action is held; residual actions: the
-  /// residual du = delta * x, so u ramps). 0 = off. docs/learning-runs.md has why.
+  /// `explore_hold_steps` exploring steps the actor's sample is replaced by one that goes toward a
+  /// uniform-random action target in [-1, 1]^A held for `explore_hold_length` steps (or to the
+  /// episode's end), so the early replay shows what sustained actions do (absolute actions: the
+  /// target is the action; residual actions: u steps toward atanh(target) by at most delta per step,
+  /// ActionParametrisation::sample_toward). 0 = off. docs/learning-runs.md has why.
   int64_t explore_hold_steps = 0;
   int64_t explore_hold_length = 20;  ///< env steps one random sample is held
   /// Not DreamerV3's (which feeds the symlog of the raw observation): standardise every
@@ -297,7 +298,7 @@ class WorldModelAgent : public Agent {
   /// GeneratorScope (model_free_util.h) so the process's default generator is left alone.
   mutable at::Generator gen_;
   std::unique_ptr<ObservationNormaliser> obs_norm_;  ///< null unless options.obs_norm
-  torch::Tensor hold_sample_;  ///< [1, A] the held random sample (explore_hold_steps)
+  torch::Tensor hold_sample_;  ///< [1, A] the held random action target (explore_hold_steps)
   int64_t hold_left_ = 0;      ///< steps the held sample still lasts
   bool policy_first_ = true;
 

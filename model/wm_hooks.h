@@ -92,6 +92,13 @@ class ActionParametrisation {
   virtual torch::Tensor context(const torch::Tensor& prev_action) const = 0;
   /// The action and residual from the policy sample [N, A] and the previous action [N, A].
   virtual ComposedAction compose(const torch::Tensor& sample, const torch::Tensor& prev_action) const = 0;
+  /// The sample [N, A] whose composed action goes from prev_action [N, A] toward the action
+  /// `target` [N, A] in [-1, 1] (held random exploration, explore_hold_steps): absolute actions take
+  /// the target at once; residual actions step toward it as far as their bound allows.
+  virtual torch::Tensor sample_toward(const torch::Tensor& target, const torch::Tensor& prev_action) const {
+    (void)prev_action;
+    return target;
+  }
 };
 
 /// Absolute actions (DreamerV3): the sample is the action, no context, zero residual.

@@ -144,6 +144,37 @@ TEST(LidarAdAgent, ExploredResidualIsBoundedByDelta) {
   EXPECT_TRUE(torch::allclose(x.grad(), torch::full_like(x, 0.25)));
 }
 
+// held random exploration with residual actions: each held target is reached in steps of
+// |du| <= delta (at most ceil(atanh(1 - eps) / delta) = 10 steps here) and then held, instead of a
+// held residual that ramps u into saturation
+TEST(LidarAdAgent, HeldExplorationStepsTowardTheTargetAndHoldsIt) {
+  torch::manual_seed(4);
+  auto wm = tiny_wm_options();
+  wm.explore_hold_steps = 40;
+  wm.explore_hold_length = 20;
+  auto o = tiny_options();
+  o.rawm.max_residual = 0.25;
+  o.rawm.eps = 0.02;
+  auto agent = make_lidar_ad_agent("lidar-ad", tiny_spec(), wm, o);
+  const auto acts = drive(agent.get(), 40, 100, 3);
+  for (size_t t = 0; t < acts.size(); ++t)
+    for (int i = 0; i < 2; ++i) EXPECT_LE(std::abs(acts[t].residual[i]), 0.25 + 1e-6) << "step " << t;
+  for (int start : {0, 20}) {
+    const auto& held = acts[start + 19].raw;
+    for (int t = start + 10; t < start + 20; ++t) {
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_NEAR(acts[t].raw[i], held[i], 1e-5) << "step " << t << ": the target is reached and held";
+        EXPECT_NEAR(acts[t].residual[i], 0.0, 1e-5) << "step " << t;
+      }
+    }
+    for (int t = start + 1; t < start + 20; ++t)  // the gap to the target never grows
+      for (int i = 0; i < 2; ++i)
+        EXPECT_LE(std::abs(acts[t].raw[i] - held[i]), std::abs(acts[t - 1].raw[i] - held[i]) + 1e-6) << t;
+  }
+  EXPECT_GT(std::abs(acts[19].raw[0] - acts[39].raw[0]) + std::abs(acts[19].raw[1] - acts[39].raw[1]), 1e-3)
+      << "a new target for the second hold";
+}
+
 // the input width of a head: the second size of its first weight matrix
 int64_t head_input_width(const torch::nn::Module& head) {
   for (const auto& p : head.parameters())
