@@ -1,12 +1,29 @@
-batch: 16
+# LIDAR-AD recipe for 2-core CPUs: the model size and schedule of the DreamerV3 CPU recipe
+# (configs/cpu/dreamerv3.yaml: deter 128, hidden 64, units 64, B 8 x T 32, train ratio 64, lr 3e-4,
+# obs_norm, held exploration), so that the tables compare the methods at equal size and budget,
+# plus gamma 0.99 and terminal_weight 10 (the DreamerV3 trial that drives L0 most often), the
+# critic's u_{t-1} context, R2-Dreamer's detached DLIR embedding and the bounded residual head
+# (delta 0.25, eps 0.02). It does not learn L0 yet (docs/learning-runs.md).
+deter: 128
+hidden: 64
+units: 64
+batch: 8
 length: 32
 train_ratio: 64
-actor_grad: dynamics
+actor_grad: reinforce
 critic_context: true
+explore_hold_steps: 5000
+explore_hold_length: 20
+obs_norm: true
+obs_norm_steps: 5000
 optimizer: {lr: 3.0e-4, warmup: 50, actor_lr_scale: 0.3}
+gamma: 0.99
+terminal_weight: 10
 lidar_ad:
   rawm:
     max_residual: 0.25
     eps: 0.02
+  dlir:
+    detach_embedding: true
   arc:
     horizon: 10  # the default K, written out so that the K sweep's K10 is Table III's training
