@@ -66,8 +66,22 @@ class Run:
     def test_dir(self, d: Optional[float]) -> Path:
         return self.dir / f"test_d{density_tag(d)}"
 
+    def test_summary(self, d: Optional[float]) -> Optional[dict]:
+        """summary.json of the evaluation at test density d, or None when it is missing or was made
+        from another training than this run's (its config.yaml names the checkpoint it evaluated:
+        a recipe that changed since gives a new training, and its old tests no longer count)."""
+        t = self.test_dir(d)
+        s = summary(t)
+        if s is None or self.train_dir is None:
+            return s
+        cfg = t / "config.yaml"
+        evaluated = (yaml.safe_load(cfg.read_text()) or {}).get("checkpoint") if cfg.is_file() else None
+        if evaluated is None or Path(evaluated).resolve() != self.train_dir.resolve():
+            return None
+        return s
+
     def done(self) -> bool:
-        return all(summary(self.test_dir(d)) is not None for d in self.test_densities)
+        return all(self.test_summary(d) is not None for d in self.test_densities)
 
 
 def resolved_agent_options(m: exp_mod.Method) -> Optional[dict]:
@@ -160,7 +174,7 @@ def test_commands(run: Run, lidarad: str) -> List[tuple]:
     steps = []
     for d in run.test_densities:
         t = run.test_dir(d)
-        if summary(t) is not None:
+        if run.test_summary(d) is not None:
             continue
         cmd = [lidarad, "--threads", "1", "eval", "--scenario", run.scenario, "--episodes", str(run.budget.test_episodes),
                "--out", str(t)]

@@ -24,7 +24,7 @@ import numpy as np
 
 from analysis import experiment as exp_mod
 from analysis.run import REPO, density_tag, plan
-from analysis.rundir import RunDirError, eval_records, normalized_auc, summary
+from analysis.rundir import RunDirError, eval_records, normalized_auc
 
 BOOTSTRAP_RESAMPLES = 10000
 
@@ -47,7 +47,7 @@ def run_value(run, metric: str, density) -> Optional[float]:
     if metric == "nAUC":
         recs = eval_records(run.train_dir) if run.train_dir is not None else None  # idm-mobil: no training
         return normalized_auc(recs, run.budget.steps) if recs else None
-    s = summary(run.test_dir(density))
+    s = run.test_summary(density)
     if s is None:
         return None
     return float(s[key]["mean"]) * scale

@@ -120,6 +120,24 @@ class SharedTrainings(unittest.TestCase):
         self.assertNotEqual(small[("dreamerv3", "mixed", 1)], small[("dreamerv3", "mixed", 2)])
         self.assertNotEqual(t2[("dreamerv3", "mixed", 1)], t2[("dreamerv3", "roundabout", 1)])
 
+    def test_a_test_made_from_another_training_does_not_count(self):
+        from analysis.run import plan, test_commands
+        e = experiment.load(SOURCE_DIR / "analysis" / "experiments" / "table2_overall.yaml")
+        out = Path(tempfile.mkdtemp(prefix="lidarad-stale-"))
+        try:
+            run = [r for r in plan(e, e.budget("session"), out) if r.method.label == "dreamerv3" and r.scenario_name == "mixed"][0]
+            t = run.test_dir(0.2)
+            t.mkdir(parents=True)
+            (t / "summary.json").write_text('{"reward": {"mean": 1.0}}')
+            for evaluated, counts in [(out / "_train" / "mixed" / "dreamerv3_0000000000_s1", False),
+                                      (run.train_dir, True)]:
+                (t / "config.yaml").write_text(f"command: eval\ncheckpoint: {evaluated}\n")
+                self.assertEqual(run.test_summary(0.2) is not None, counts, evaluated)
+                self.assertEqual(run.done(), counts)
+                self.assertEqual(len(test_commands(run, "lidarad")), 0 if counts else 1)
+        finally:
+            shutil.rmtree(out, ignore_errors=True)
+
     def test_the_k_sweep_shares_only_its_default_horizon_with_table_iii(self):
         t3, k = self.train_dirs("table3_ablation"), self.train_dirs("arccl_horizon")
         self.assertEqual(k[("K10", "mixed", 1)], t3[("lidar-ad", "mixed", 1)])
