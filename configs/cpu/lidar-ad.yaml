@@ -2,15 +2,19 @@
 # (configs/cpu/dreamerv3.yaml: deter 128, hidden 64, units 64, B 8 x T 32, train ratio 64, lr 3e-4,
 # obs_norm, held exploration), so that the tables compare the methods at equal size and budget,
 # plus gamma 0.99 and terminal_weight 10 (the DreamerV3 trial that drives L0 most often), the
-# critic's u_{t-1} context, R2-Dreamer's detached DLIR embedding and the bounded residual head
-# (delta 0.25, eps 0.02). It does not learn L0 yet (docs/learning-runs.md).
+# critic's u_{t-1} context, R2-Dreamer's detached DLIR embedding, the bounded residual head
+# (delta 0.25, eps 0.02), the paper's pathwise actor gradient (eq. 42) and a residual noise of at
+# most 0.3 delta (= configs/cpu/trials/lad_target_dyn_std03.yaml, the first LIDAR-AD run that drove
+# L0: SR 100 % at 8.0k on seed 1; docs/learning-runs.md). With REINFORCE and noise up to 1 delta it
+# stood still.
 deter: 128
 hidden: 64
 units: 64
 batch: 8
 length: 32
 train_ratio: 64
-actor_grad: reinforce
+actor_grad: dynamics
+actor_max_std: 0.3
 critic_context: true
 explore_hold_steps: 5000
 explore_hold_length: 20
