@@ -39,7 +39,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
-from analysis.trace_figures import TraceError, labelled_files, lanes, save  # noqa: E402
+from analysis.trace_figures import FORMATS, TraceError, labelled_files, lanes, save  # noqa: E402
 
 matplotlib.rcParams["svg.fonttype"] = "none"
 
