@@ -216,6 +216,13 @@ TrainResult run_train(const TrainOptions& given) {
     ys << config;
     write_text_atomically(run.config(), ys.str() + "\n");
   }
+  // the seed generator's state into the counters a checkpoint stores
+  auto record_seed_rng = [&]() {
+    std::ostringstream rs;
+    rs << seed_rng;
+    st.seed_rng = rs.str();
+  };
+
 
   std::ofstream metrics(run.metrics(), std::ios::app);
   const fs::path episodes_path = run.episodes();
@@ -354,25 +361,19 @@ TrainResult run_train(const TrainOptions& given) {
       run_evaluation();
       st.next_eval += o.eval_every > 0 ? o.eval_every : o.steps;
       if (o.keep_eval_checkpoints) {
-        std::ostringstream rs;
-        rs << seed_rng;
-        st.seed_rng = rs.str();
+        record_seed_rng();
         run.write_eval_checkpoint(st.env_steps, checkpoint_contents(*agent, st));
       }
     }
     if (st.env_steps >= st.next_checkpoint || stop.requested()) {
-      std::ostringstream rs;
-      rs << seed_rng;
-      st.seed_rng = rs.str();
+      record_seed_rng();
       save_checkpoint(run, *agent, st);
       while (st.next_checkpoint <= st.env_steps) st.next_checkpoint += o.checkpoint_every;
     }
   }
   result.interrupted = stop.requested();
   if (!result.interrupted) run_evaluation();
-  std::ostringstream rs;
-  rs << seed_rng;
-  st.seed_rng = rs.str();
+  record_seed_rng();
   save_checkpoint(run, *agent, st);
   if (!result.interrupted && o.keep_eval_checkpoints) run.write_eval_checkpoint(st.env_steps, checkpoint_contents(*agent, st));
   if (o.progress && result.interrupted)
