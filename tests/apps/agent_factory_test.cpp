@@ -6,6 +6,8 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
+#include <vector>
 #include <gtest/gtest.h>
 
 #include "core/error.h"
@@ -23,6 +25,31 @@ TEST(AgentFactory, EveryNameBuildsWithoutAConfig) {
     ASSERT_NE(agent, nullptr);
     EXPECT_EQ(agent->name(), name);
   }
+}
+
+// Every recipe and trial file under configs/cpu resolves for the agent its name gives (a recipe is
+// named after its agent; a trial starts with dv3_, r2_ or lad_): a key the agent does not have, or
+// a value out of range, fails here instead of an hour into a run.
+TEST(AgentFactory, EveryCheckedInRecipeAndTrialResolves) {
+  const std::vector<std::pair<std::string, std::string>> prefixes = {
+      {"dreamerv3", "dreamerv3"}, {"r2dreamer", "r2dreamer"}, {"lidar-ad", "lidar-ad"}, {"sac", "sac"},
+      {"ppo", "ppo"},             {"dv3_", "dreamerv3"},      {"r2_", "r2dreamer"},     {"lad_", "lidar-ad"}};
+  int files = 0;
+  for (const std::string dir : {"configs/cpu", "configs/cpu/trials"}) {
+    for (const auto& entry : std::filesystem::directory_iterator(testing::repo_path(dir))) {
+      if (entry.path().extension() != ".yaml") continue;
+      const std::string stem = entry.path().stem().string();
+      SCOPED_TRACE(entry.path().string());
+      std::string agent;
+      for (const auto& [prefix, name] : prefixes)
+        if (stem.rfind(prefix, 0) == 0) agent = name;
+      ASSERT_FALSE(agent.empty()) << "no agent for this file name";
+      const YAML::Node resolved = resolved_agent_config(agent, load_agent_config(entry.path().string()), 1, "cpu");
+      EXPECT_TRUE(resolved.IsMap());
+      ++files;
+    }
+  }
+  EXPECT_GE(files, 20);
 }
 
 TEST(AgentFactory, WorldModelOptionsReachTheResolvedConfig) {
