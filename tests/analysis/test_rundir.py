@@ -17,9 +17,9 @@ sys.path.insert(0, str(SOURCE_DIR))
 from analysis import eval_table, ladder_table, rundir  # noqa: E402
 
 
-def ev(step, sr, ret=100.0):
+def ev(step, sr, ret=100.0, speed=30.0):
     return {"type": "eval", "env_step": step, "eval/return": ret, "eval/return_std": 1.0, "eval/success_rate": sr,
-            "eval/route_completion": 0.9, "eval/average_speed_kmh": 30.0}
+            "eval/route_completion": 0.9, "eval/average_speed_kmh": speed}
 
 
 def write_run(root: Path, name: str, records, tail: str = "") -> Path:
@@ -79,9 +79,16 @@ class Tables(InTempDir):
     def test_ladder_summary_first_success_and_lowest_after(self):
         write_run(self.root, "L0/a_s1", [ev(1, 0.0), ev(2, 0.95), ev(3, 0.4), ev(4, 1.0)])
         write_run(self.root, "L0/b_s1", [ev(1, 0.0), ev(2, 0.5)])
+        # the lowest speed counts only after 10k env steps: 0.5 km/h at 5k does not, 4.2 at 15k does
+        c = [ev(5000, 0.0, speed=0.5), ev(15000, 0.0, speed=4.2), ev(20000, 1.0, speed=38.0)]
+        c[2]["eval/steering_delta"] = 0.0412
+        write_run(self.root, "L0/c_s1", c)
         text = ladder_table.report(self.root)
-        self.assertIn("| L0/a_s1 | 4 | 2 | 40 | 100 | 100 |", text)
-        self.assertIn("| L0/b_s1 | 2 | — | — | 50 | 50 |", text)
+        self.assertIn("| L0/a_s1 | 4 | 2 | 40 | 100 | 100 | — |", text)
+        self.assertIn("| L0/b_s1 | 2 | — | — | 50 | 50 | — |", text)
+        self.assertIn("| L0/c_s1 | 20000 | 20000 | — | 100 | 100 | 4.2 |", text)
+        self.assertIn("| 20000 | 100 | 90.0 | 100.0 | 38.0 | 0.041 |", text)
+        self.assertIn("| 15000 | 0 | 90.0 | 100.0 | 4.2 | — |", text)
         with self.assertRaises(rundir.RunDirError):
             ladder_table.report(self.root / "empty")
 
