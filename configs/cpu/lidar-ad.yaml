@@ -3,10 +3,11 @@
 # obs_norm, held exploration), so that the tables compare the methods at equal size and budget,
 # plus gamma 0.99 and terminal_weight 10 (the DreamerV3 trial that drives L0 most often), the
 # critic's u_{t-1} context, R2-Dreamer's detached DLIR embedding, the bounded residual head
-# (delta 0.25, eps 0.02), the paper's pathwise actor gradient (eq. 42) and a residual noise of at
-# most 0.3 delta (= configs/cpu/trials/lad_target_dyn_std03.yaml, the first LIDAR-AD run that drove
-# L0: SR 100 % at 8.0k on seed 1; docs/learning-runs.md). With REINFORCE and noise up to 1 delta it
-# stood still.
+# (delta 0.5, eps 0.02), the paper's pathwise actor gradient (eq. 42) and a residual noise of at
+# most 0.3 delta (= configs/cpu/trials/lad_sweep_d05_dyn.yaml). Why delta 0.5 (docs/learning-runs.md,
+# session 9): on L0 seed 2, delta 0.25 had SR 0-5 % at every evaluation to 30k but one (60 % at
+# 22.5k) and drove at 2-8 km/h to 18k; delta 0.5 reached 100 % at 15k and held it. With REINFORCE
+# and noise up to 1 delta it stood still (session 8).
 deter: 128
 hidden: 64
 units: 64
@@ -25,7 +26,7 @@ gamma: 0.99
 terminal_weight: 10
 lidar_ad:
   rawm:
-    max_residual: 0.25
+    max_residual: 0.5
     eps: 0.02
   dlir:
     detach_embedding: true
