@@ -8,34 +8,20 @@
 // the median. Run with OMP_NUM_THREADS / OPENBLAS_NUM_THREADS / OPENBLAS_CORETYPE set deliberately;
 // it prints them.
 
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <random>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <torch/csrc/autograd/profiler_legacy.h>
 
+#include "bench/bench_support.h"
 #include "model/process_settings.h"
 #include "model/sac.h"
 
-namespace {
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-const char* env_or(const char* name) {
-  const char* v = std::getenv(name);
-  return v ? v : "(unset)";
-}
-
-}  // namespace
+using lidarad::bench::env_or;
+using lidarad::bench::median;
 
 int main(int argc, char** argv) {
   CLI::App app("SAC gradient-step benchmark");
@@ -58,28 +44,13 @@ int main(int argc, char** argv) {
   o.warmup_steps = o.batch_size;
   o.seed = 1;
   lidarad::model::SacAgent agent(spec, o);
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  auto random_obs = [&] {
-    std::vector<float> v(static_cast<size_t>(spec.dim()));
-    for (auto& x : v) x = u(rng);
-    return v;
-  };
-  auto obs = random_obs();
-  // one observe() + update() is one gradient step once the warm-up is over
-  auto step = [&](int64_t i) {
-    lidarad::model::Transition tr;
-    tr.obs = obs;
-    tr.act = agent.act(obs, true);
-    tr.next_obs = random_obs();
-    tr.reward = u(rng);
-    tr.terminated = (i + 1) % 500 == 0;
-    agent.observe(tr);
-    obs = tr.next_obs;
+  lidarad::bench::RandomStream stream(agent, spec.dim());
+  // one step() + update() is one gradient step once the warm-up is over
+  auto step = [&] {
+    stream.step();
     return agent.update().num_updates;
   };
-  int64_t i = 0;
-  for (; i < o.batch_size + 20; ++i) step(i);
+  for (int64_t k = 0; k < o.batch_size + 20; ++k) step();
 
   std::printf("env: OMP_NUM_THREADS=%s OPENBLAS_NUM_THREADS=%s OPENBLAS_CORETYPE=%s OMP_WAIT_POLICY=%s; "
               "torch threads %d; --blas-threads %d\n",
@@ -92,7 +63,7 @@ int main(int argc, char** argv) {
   for (int r = 0; r < rounds; ++r) {
     int64_t done = 0;
     const auto t0 = std::chrono::steady_clock::now();
-    for (int k = 0; k < updates; ++k, ++i) done += step(i);
+    for (int k = 0; k < updates; ++k) done += step();
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rates.push_back(static_cast<double>(done) / s);
     std::printf("round %d: %lld gradient steps in %.3f s = %.1f updates/s (with act and observe)\n", r + 1,
@@ -101,7 +72,7 @@ int main(int argc, char** argv) {
   std::printf("median: %.1f updates/s over %d rounds\n", median(rates), rounds);
   if (!profile.empty()) {
     torch::autograd::profiler::RecordProfile guard(profile);
-    for (int k = 0; k < 20; ++k, ++i) step(i);
+    for (int k = 0; k < 20; ++k) step();
   }
   return 0;
 }

@@ -19,17 +19,15 @@
 #include <CLI/CLI.hpp>
 #include <torch/csrc/autograd/profiler_legacy.h>
 
+#include "bench/bench_support.h"
 #include "model/lidar_ad_agent.h"
 #include "model/process_settings.h"
 #include "model/wm_agent.h"
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using lidarad::bench::env_or;
+using lidarad::bench::median;
 
 // CPU seconds used by the whole process (all threads): on a shared machine this is a steadier
 // figure than wall time for single-threaded runs
@@ -37,11 +35,6 @@ double process_cpu_seconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-const char* env_or(const char* name) {
-  const char* v = std::getenv(name);
-  return v ? v : "(unset)";
 }
 
 }  // namespace
@@ -91,27 +84,10 @@ int main(int argc, char** argv) {
     agent_ptr = std::make_unique<WorldModelAgent>(spec, o);
   }
   WorldModelAgent& agent = *agent_ptr;
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  auto random_obs = [&] {
-    std::vector<float> v(static_cast<size_t>(spec.dim()));
-    for (auto& x : v) x = u(rng);
-    return v;
-  };
   // fill the replay with a random-policy stream
   agent.begin_episode();
-  auto obs = random_obs();
-  for (int64_t i = 0; i < o.batch * o.length + o.length; ++i) {
-    lidarad::model::Transition tr;
-    tr.obs = obs;
-    tr.act = agent.act(obs, true);
-    tr.next_obs = random_obs();
-    tr.reward = u(rng);
-    tr.terminated = (i + 1) % 500 == 0;
-    agent.observe(tr);
-    obs = tr.next_obs;
-    if (tr.terminated) agent.begin_episode();
-  }
+  lidarad::bench::RandomStream stream(agent, spec.dim());
+  for (int64_t i = 0; i < o.batch * o.length + o.length; ++i) stream.step();
 
   std::printf("env: OMP_NUM_THREADS=%s OPENBLAS_NUM_THREADS=%s OPENBLAS_CORETYPE=%s OMP_WAIT_POLICY=%s; "
               "torch threads %d; --blas-threads %d; linear layers: %s\n",
@@ -162,7 +138,7 @@ int main(int argc, char** argv) {
   // act latency at batch 1
   std::vector<double> lat, lat_cpu;
   agent.begin_episode();
-  const auto o1 = random_obs();
+  const auto o1 = stream.random_obs();
   for (int i = 0; i < act_repeats + 50; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = process_cpu_seconds();
