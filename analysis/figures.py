@@ -61,7 +61,7 @@ def curves(e, budget, out_root, dest):
                 # each seed's curve on the common steps (its last value held), then mean and band
                 ys = np.array([np.interp(steps, [r["env_step"] for r in recs], [scale * r[key] for r in recs])
                                for recs in per_seed])
-                line, = ax.plot(steps, ys.mean(axis=0), label=f"{m.label} ({len(per_seed)} seeds)")
+                line, = ax.plot(steps, ys.mean(axis=0), label=f"{m.label} ({len(per_seed)} seed{'' if len(per_seed) == 1 else 's'})")
                 ax.fill_between(steps, ys.min(axis=0), ys.max(axis=0), color=line.get_color(), alpha=0.2)
             drawn = True
         if not drawn:
