@@ -113,7 +113,7 @@ def horizon(t, dest):
     order = np.argsort(ks)
     fig, ax = plt.subplots(figsize=(5, 4))
     ax.plot(np.array(ks)[order], np.array(sr)[order], "o-", label="SR (%)")
-    ax.set(xlabel="ARC-CL horizon K", ylabel="success rate (%)", title=f"{t['experiment']}: horizon sweep")
+    ax.set(xlabel="ARC-CL horizon K", ylabel="success rate (%)", title=f"{t['experiment']}: horizon sweep", ylim=(0, 100))
     ax2 = ax.twinx()
     ax2.plot(np.array(ks)[order], np.array(rw)[order], "s--", color="tab:orange", label="RW")
     ax2.set_ylabel("reward")
@@ -137,6 +137,8 @@ def density(t, dest):
         ax.bar(x + j * width, vals[:, j], width, label=m)
     ax.set_xticks(x + 0.4 - width / 2, groups, rotation=30, ha="right")
     ax.set(ylabel=f"{metric}" + (" (%)" if metric in ("SR", "RC") else ""), title=f"{t['experiment']}: by test density")
+    if metric in ("SR", "RC"):
+        ax.set_ylim(0, 100)  # percentages: an all-zero row still shows its scale
     ax.legend(fontsize=8)
     return save(fig, dest, "density")
 
