@@ -173,6 +173,19 @@ class ProgressEta(unittest.TestCase):
         self.assertIsInstance(sac[0], Run)
 
 
+class PercentAxes(unittest.TestCase):
+    def test_density_bars_of_an_all_zero_sr_keep_the_0_to_100_scale(self):
+        # a session table where no method succeeds: the axis must still read as percentages
+        t = {"experiment": "zeros", "columns": [["a", "SR"], ["b", "SR"]],
+             "rows": [{"name": ["mixed", "0.1"], "cells": [{"mean": 0.0}, {"mean": 0.0}]},
+                      {"name": ["mixed", "0.2"], "cells": [{"mean": 0.0}, {"mean": 0.0}]}]}
+        with tempfile.TemporaryDirectory() as d:
+            written = figures.density(t, Path(d))
+            svg = next(p for p in written if p.suffix == ".svg").read_text()
+        self.assertIn(">100<", svg)
+        self.assertNotIn(">−0.04<", svg)
+
+
 class TinyExperiment(unittest.TestCase):
     def setUp(self):
         self.dir = Path(tempfile.mkdtemp(prefix="lidarad-exp-run-"))
