@@ -13,6 +13,7 @@
 # JOBS runs go side by side, one thread each (2 on a 2-core machine).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source bench/train_pool.sh
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 rung=${1:?"usage: bench/learning_ladder.sh L0|L1|L2 [learner ...]"}
 shift
@@ -40,16 +41,13 @@ for sc in $scenarios; do
     every=${EVAL_EVERY:-$(( n / 24 ))}
     for s in $seeds; do
       dir=$out/$rung/${sc}_d${density}/${a}_s$s
-      if [ -d "$dir/checkpoints" ]; then
-        cmd="$bin --threads 1 train --resume $dir --steps $n"
-      else
-        cmd="$bin --threads 1 train --agent $a --config $cfg --scenario $scenario_dir/$sc.yaml --density $density --steps $n --seed $s --eval-every $every --eval-episodes 20 --log-every 2000 --out $dir"
-      fi
       mkdir -p "$(dirname "$dir")"
-      commands+=("$cmd > $dir.log 2>&1 || echo 'learning_ladder: run failed: $dir (see $dir.log)' >&2")
+      commands+=("$(train_command learning_ladder "$bin" "$dir" "$n" --agent "$a" --config "$cfg" \
+        --scenario "$scenario_dir/$sc.yaml" --density "$density" --seed "$s" --eval-every "$every" \
+        --eval-episodes 20 --log-every 2000)")
     done
   done
 done
 echo "learning_ladder: $rung, ${#commands[@]} runs, $jobs side by side, logs beside the run directories under $out/$rung"
-printf '%s\n' "${commands[@]}" | xargs -d '\n' -P "$jobs" -I{} bash -c {}
+run_pool "$jobs" "${commands[@]}"
 /usr/bin/python3 -m analysis.ladder_table "$out/$rung"

@@ -11,6 +11,7 @@
 # DELTAS are the files' tags: 01 025 05 10. JOBS runs go side by side, one thread each.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source bench/train_pool.sh
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 deltas=${DELTAS:-01 025 05 10}
 grads=${GRADS:-dyn rf}
@@ -28,17 +29,14 @@ for d in $deltas; do
     [ -f "$cfg" ] || { echo "rawm_sweep: no trial file $cfg (DELTAS: 01 025 05 10, GRADS: dyn rf)" >&2; exit 2; }
     for s in $seeds; do
       dir=$out/d${d}_${g}_s$s
-      if [ -d "$dir/checkpoints" ]; then
-        cmd="$bin --threads 1 train --resume $dir --steps $steps"
-      else
-        cmd="$bin --threads 1 train --agent lidar-ad --config $cfg --scenario scenarios/straight.yaml --density 0 --steps $steps --seed $s --eval-every $every --eval-episodes 20 --log-every 2000 --keep-eval-checkpoints --out $dir"
-      fi
-      commands+=("$cmd > $dir.log 2>&1 || echo 'rawm_sweep: run failed: $dir (see $dir.log)' >&2")
+      commands+=("$(train_command rawm_sweep "$bin" "$dir" "$steps" --agent lidar-ad --config "$cfg" \
+        --scenario scenarios/straight.yaml --density 0 --seed "$s" --eval-every "$every" --eval-episodes 20 \
+        --log-every 2000 --keep-eval-checkpoints)")
     done
   done
 done
 if [ -n "${DRY_RUN:-}" ]; then printf '%s\n' "${commands[@]}"; exit 0; fi
 mkdir -p "$out"
 echo "rawm_sweep: ${#commands[@]} runs, $jobs side by side, logs beside the run directories under $out"
-printf '%s\n' "${commands[@]}" | xargs -d '\n' -P "$jobs" -I{} bash -c {}
+run_pool "$jobs" "${commands[@]}"
 /usr/bin/python3 -m analysis.ladder_table "$out"
