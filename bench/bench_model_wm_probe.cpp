@@ -15,7 +15,7 @@
 // posterior of o_t (reward, P(continue)), and the imagined return and P(alive) over the next H
 // steps when the model is given the actions the policy really took (open loop from o_t) beside
 // the real return of those steps. It shows whether the model sees a crash coming. The last two
-// columns set the critic's value V(s_t) (agents without critic_context) beside G_t, the real
+// columns set the critic's value V(s_t) (with critic_context: V(s_t, u_{t-1})) beside G_t, the real
 // discounted return to go (gamma of the agent) of the rest of the episode: where V far exceeds G
 // near the goal, reaching the goal looks like a loss to the actor.
 #include <cmath>
@@ -157,7 +157,6 @@ int main(int argc, char** argv) {
     // G_t = sum_k gamma^k r_{t+1+k}: the real discounted return after o_t
     std::vector<double> to_go(ep.size(), 0.0);
     for (size_t t = ep.size() - 1; t-- > 0;) to_go[t] = ep[t + 1].reward + gamma * to_go[t + 1];
-    const bool plain_critic = !agent->options().critic_context;
     for (size_t t = 0; t < ep.size(); ++t) {
       const auto [r_pred, cont] = heads(ep[t].state);
       double real_h = 0.0, imag_h = 0.0, alive_h = 1.0;
@@ -172,7 +171,8 @@ int main(int argc, char** argv) {
         alive_h *= alive_k;
         prev = a;
       }
-      const double value = plain_critic ? twohot.mean(nets->critic(nets->rssm->feat(ep[t].state))).item<double>() : NAN;
+      const auto critic_in = agent->critic_input(nets->rssm->feat(ep[t].state), action_tensor(t > 0 ? ep[t - 1].action : Action{}));
+      const double value = twohot.mean(nets->critic(critic_in)).item<double>();
       std::printf("%4zu %7.4f %7.4f %7.4f %6.3f %6.3f | %8.4f %8.4f %-12s | %8.3f %8s | %9.3f %9.3f %9.3f | %8.2f %8.2f\n", t,
                   ep[t].obs[0], ep[t].obs[1], ep[t].obs[2], ep[t].action.acc, ep[t].action.steer, ep[t].reward, r_pred,
                   ep[t].end.c_str(), cont, "", real_h, imag_h, alive_h, value, to_go[t]);

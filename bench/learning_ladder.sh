@@ -10,6 +10,7 @@
 #   bench/learning_ladder.sh L0 [learner ...]        default learners: sac ppo dreamerv3 r2dreamer lidar-ad
 #   SEEDS="1 2" JOBS=2 STEPS=N EVAL_EVERY=N OUT=runs/ladder bench/learning_ladder.sh L1 lidar-ad
 #   LIDARAD=path/to/lidarad SCENARIO_DIR=dir CONFIG_DIR=dir   another binary, scenario or recipe folder
+#   SCENARIOS=roundabout bench/learning_ladder.sh L1 dreamerv3   only some of the rung's scenarios
 # JOBS runs go side by side, one thread each (2 on a 2-core machine).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,6 +31,12 @@ case "$rung" in
   L2) scenarios="mixed"; density=0.2; steps=200000 ;;
   *) echo "learning_ladder: unknown rung '$rung' (expected L0, L1 or L2)" >&2; exit 2 ;;
 esac
+if [ -n "${SCENARIOS:-}" ]; then
+  for sc in $SCENARIOS; do
+    case " $scenarios " in *" $sc "*) ;; *) echo "learning_ladder: $rung has no scenario '$sc' (it has: $scenarios)" >&2; exit 2 ;; esac
+  done
+  scenarios=$SCENARIOS
+fi
 [ -x "$bin" ] || { echo "learning_ladder: $bin not built (run scripts/setup.sh)" >&2; exit 2; }
 commands=()
 for sc in $scenarios; do

@@ -265,13 +265,15 @@ class WorldModelAgent : public Agent {
   std::vector<torch::Tensor> world_model_parameters() const;
   std::vector<torch::Tensor> actor_parameters() const;
   std::vector<torch::Tensor> critic_parameters() const;
+  /// The critic's input for features feat [N, F] and the previous actions a_{t-1} [N, A] (env
+  /// units): feat, or feat with the actor's context of a_{t-1} (residual actions: u_{t-1})
+  /// appended when options.critic_context is on.
+  torch::Tensor critic_input(const torch::Tensor& feat, const torch::Tensor& prev_action) const;
 
  private:
   /// The options, name and hook options as text, stored in and checked against agent.pt.
   std::string checkpoint_config() const;
   torch::Tensor policy_input(const torch::Tensor& feat, const torch::Tensor& prev_action) const;
-  /// The critic's input: feat, or policy_input(feat, prev_action) with options.critic_context.
-  torch::Tensor critic_input(const torch::Tensor& feat, const torch::Tensor& prev_action) const;
   BoundedNormal policy(const torch::Tensor& input);
   void update_slow_critic();
   void add_replay_step(const std::vector<float>& obs, const ActOutput* act, float reward, bool first, bool last,

@@ -1,0 +1,27 @@
+# LIDAR-AD: the delta 0.5 pathwise recipe (lad_sweep_d05_dyn.yaml) with lambda_DLIR 0.2 for 0.05: a stronger
+# decoder-free representation loss (session 10: the decoder-free agents lose evaluations, DreamerV3 does not).
+deter: 128
+hidden: 64
+units: 64
+batch: 8
+length: 32
+train_ratio: 64
+actor_grad: dynamics
+actor_max_std: 0.3
+critic_context: true
+explore_hold_steps: 5000
+explore_hold_length: 20
+obs_norm: true
+obs_norm_steps: 5000
+optimizer: {lr: 3.0e-4, warmup: 50, actor_lr_scale: 0.3}
+gamma: 0.99
+terminal_weight: 10
+lidar_ad:
+  rawm:
+    max_residual: 0.5
+    eps: 0.02
+  dlir:
+    detach_embedding: true
+    loss_scale: 0.2
+  arc:
+    horizon: 10  # the default K, written out so that the K sweep's K10 is Table III's training

@@ -1,0 +1,26 @@
+# LIDAR-AD: the delta 0.5 REINFORCE sweep cell (lad_sweep_d05_rf.yaml) with terminal_weight 3, the actor
+# gradient and terminal weight of the DreamerV3 trial dv3_norm_g99_tw3.yaml.
+deter: 128
+hidden: 64
+units: 64
+batch: 8
+length: 32
+train_ratio: 64
+actor_grad: reinforce
+actor_max_std: 0.3
+critic_context: true
+explore_hold_steps: 5000
+explore_hold_length: 20
+obs_norm: true
+obs_norm_steps: 5000
+optimizer: {lr: 3.0e-4, warmup: 50, actor_lr_scale: 0.3}
+gamma: 0.99
+terminal_weight: 3
+lidar_ad:
+  rawm:
+    max_residual: 0.5
+    eps: 0.02
+  dlir:
+    detach_embedding: true
+  arc:
+    horizon: 10  # the default K, written out so that the K sweep's K10 is Table III's training
