@@ -1,7 +1,8 @@
 # LIDAR-AD recipe for 2-core CPUs: the model size and schedule of the DreamerV3 CPU recipe
 # (configs/cpu/dreamerv3.yaml: deter 128, hidden 64, units 64, B 8 x T 32, train ratio 64, lr 3e-4,
 # obs_norm, held exploration), so that the tables compare the methods at equal size and budget,
-# plus gamma 0.99 and terminal_weight 10 (the DreamerV3 trial that drives L0 most often), the
+# plus gamma 0.99 and terminal_weight 10 (DreamerV3's recipe has 3 since session 10; LIDAR-AD with 3
+# lost seven evaluations of L0 seed 1 in session 9, trials/lad_d05_tw3.yaml), the
 # critic's u_{t-1} context, R2-Dreamer's detached DLIR embedding, the bounded residual head
 # (delta 0.5, eps 0.02), the paper's pathwise actor gradient (eq. 42) and a residual noise of at
 # most 0.3 delta (= configs/cpu/trials/lad_sweep_d05_dyn.yaml). Why delta 0.5 (docs/learning-runs.md,
