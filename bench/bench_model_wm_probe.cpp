@@ -161,7 +161,9 @@ int main(int argc, char** argv) {
       const auto [r_pred, cont] = heads(ep[t].state);
       double real_h = 0.0, imag_h = 0.0, alive_h = 1.0;
       auto state = ep[t].state;
-      auto prev = action_tensor(t > 0 ? ep[t - 1].action : Action{});
+      // a_{t-1}, the zero action at the episode's start (as begin_episode() sets it)
+      const auto action_before = action_tensor(t > 0 ? ep[t - 1].action : Action{});
+      auto prev = action_before;
       for (size_t k = t; k < std::min(ep.size() - 1, t + static_cast<size_t>(along)); ++k) {
         real_h += ep[k + 1].reward;
         const auto a = action_tensor(ep[k].action);
@@ -171,7 +173,7 @@ int main(int argc, char** argv) {
         alive_h *= alive_k;
         prev = a;
       }
-      const auto critic_in = agent->critic_input(nets->rssm->feat(ep[t].state), action_tensor(t > 0 ? ep[t - 1].action : Action{}));
+      const auto critic_in = agent->critic_input(nets->rssm->feat(ep[t].state), action_before);
       const double value = twohot.mean(nets->critic(critic_in)).item<double>();
       std::printf("%4zu %7.4f %7.4f %7.4f %6.3f %6.3f | %8.4f %8.4f %-12s | %8.3f %8s | %9.3f %9.3f %9.3f | %8.2f %8.2f\n", t,
                   ep[t].obs[0], ep[t].obs[1], ep[t].obs[2], ep[t].action.acc, ep[t].action.steer, ep[t].reward, r_pred,
