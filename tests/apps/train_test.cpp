@@ -128,6 +128,63 @@ TEST(Train, KeepEvalCheckpointsStoresTheAgentOfEveryEvaluation) {
   EXPECT_EQ(steps_kept, 2);
 }
 
+// writing a checkpoint only reads the agent: a world-model run that checkpoints every 100 steps logs
+// the same losses, returns and evaluations as the same run with no checkpoint until its end (the
+// update rates, timings of the machine, are left out of the comparison). Checkpoints and
+// evaluations fall due at episode ends, so the episodes are cut to 50 steps.
+TEST(Train, WritingCheckpointsDoesNotChangeTheRun) {
+  const std::string dir = testing::temp_dir("train-ck-inert");
+  YAML::Node scenario = YAML::LoadFile(testing::scenario_path("straight"));
+  scenario["name"] = "straight-50";
+  scenario["task"]["horizon"] = 50;
+  const std::string scenario_file = dir + "/straight-50.yaml";
+  {
+    std::ofstream f(scenario_file);
+    f << scenario << "\n";
+  }
+  const std::string cfg = dir + "/dreamerv3.yaml";
+  std::ofstream(cfg) << "deter: 32\nhidden: 32\nunits: 32\nbatch: 4\nlength: 16\ntrain_ratio: 64\n"
+                        "optimizer: {lr: 3.0e-4, warmup: 10}\n";
+  auto run = [&](const std::string& name, int64_t checkpoint_every) {
+    TrainOptions o;
+    o.agent = "dreamerv3";
+    o.scenario = scenario_file;
+    o.density = 0.0;
+    o.seed = 7;
+    o.steps = 400;
+    o.eval_every = 200;
+    o.eval_episodes = 1;
+    o.checkpoint_every = checkpoint_every;
+    o.log_every = 100;
+    o.agent_config = cfg;
+    o.out = dir + "/" + name;
+    o.progress = false;
+    const auto r = run_train(o);
+    EXPECT_EQ(r.env_steps, 400);
+    std::vector<nlohmann::json> records;
+    std::ifstream m(o.out + "/metrics.jsonl");
+    for (std::string line; std::getline(m, line);) {
+      auto j = nlohmann::json::parse(line);
+      for (const char* timing : {"env_steps_per_second", "updates_per_second"}) j.erase(timing);
+      records.push_back(std::move(j));
+    }
+    return records;
+  };
+  const auto often = run("often", 100);
+  const auto once = run("once", 100000);
+  int evals = 0;
+  for (const auto& j : often) evals += j["type"] == "eval";
+  EXPECT_EQ(evals, 2);
+  ASSERT_GE(often.size(), 6u);  // and a train record every 100 steps, three of them after a checkpoint
+  ASSERT_EQ(often.size(), once.size());
+  for (size_t i = 0; i < often.size(); ++i) EXPECT_EQ(often[i], once[i]) << "record " << i;
+  // the frequent run wrote a checkpoint every 100 steps, pruned to the two newest
+  int steps_kept = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir + "/often/checkpoints"))
+    steps_kept += entry.path().filename().string().rfind("step_", 0) == 0;
+  EXPECT_EQ(steps_kept, 2);
+}
+
 // SIGINT / SIGTERM end the run at the next env step with a checkpoint, and skip the evaluation
 // that would otherwise run first (minutes of episodes for a slow policy). The signal is sent once
 // the run has written its first train record, so the test waits on the run, not on a clock.
