@@ -46,6 +46,18 @@ TrainOptions small_sac_run(const std::string& name, uint64_t seed) {
   return o;
 }
 
+// scenarios/straight.yaml with no traffic and episodes cut to `horizon` steps, written as <dir>/<name>.yaml
+std::string short_straight_scenario(const std::string& dir, const std::string& name, int horizon) {
+  YAML::Node scenario = YAML::LoadFile(testing::scenario_path("straight"));
+  scenario["name"] = name;
+  scenario["traffic"]["density"] = 0.0;
+  scenario["task"]["horizon"] = horizon;
+  const std::string file = dir + "/" + name + ".yaml";
+  std::ofstream f(file);
+  f << scenario << "\n";
+  return file;
+}
+
 TEST(Train, RunsCheckpointsAndResumes) {
   TrainOptions o = small_sac_run("train", 3);
   o.density = 0.1;
@@ -134,14 +146,7 @@ TEST(Train, KeepEvalCheckpointsStoresTheAgentOfEveryEvaluation) {
 // evaluations fall due at episode ends, so the episodes are cut to 50 steps.
 TEST(Train, WritingCheckpointsDoesNotChangeTheRun) {
   const std::string dir = testing::temp_dir("train-ck-inert");
-  YAML::Node scenario = YAML::LoadFile(testing::scenario_path("straight"));
-  scenario["name"] = "straight-50";
-  scenario["task"]["horizon"] = 50;
-  const std::string scenario_file = dir + "/straight-50.yaml";
-  {
-    std::ofstream f(scenario_file);
-    f << scenario << "\n";
-  }
+  const std::string scenario_file = short_straight_scenario(dir, "straight-50", 50);
   const std::string cfg = dir + "/dreamerv3.yaml";
   std::ofstream(cfg) << "deter: 32\nhidden: 32\nunits: 32\nbatch: 4\nlength: 16\ntrain_ratio: 64\n"
                         "optimizer: {lr: 3.0e-4, warmup: 10}\n";
@@ -286,15 +291,7 @@ TEST(Train, UnknownAgentAndBadOptionsWriteNothing) {
 TEST(Train, DreamerV3LearnsToDriveOnStraightRoad) {
   model::apply_process_settings(model::ProcessSettings{});  // as `lidarad train` (--threads 1)
   const std::string dir = testing::temp_dir("learn-straight");
-  YAML::Node scenario = YAML::LoadFile(testing::scenario_path("straight"));
-  scenario["name"] = "straight-short";
-  scenario["traffic"]["density"] = 0.0;
-  scenario["task"]["horizon"] = 300;
-  const std::string scenario_file = dir + "/straight-short.yaml";
-  {
-    std::ofstream f(scenario_file);
-    f << scenario << "\n";
-  }
+  const std::string scenario_file = short_straight_scenario(dir, "straight-short", 300);
   const std::string cfg = dir + "/dreamerv3.yaml";
   std::ofstream(cfg) << "batch: 16\nlength: 32\ntrain_ratio: 64\n"
                         "optimizer: {lr: 3.0e-4, warmup: 50, actor_lr_scale: 0.1}\n";
