@@ -374,14 +374,32 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   const auto rep = free_bits(categorical_kl(states.post.logits, states.prior.logits.detach()), o.free_nats).mean();
   // per-row reward and continue losses [B, T]; terminal rows weighted by terminal_weight
   const auto row_weight = 1.0 + (o.terminal_weight - 1.0) * batch.is_terminal;
-  const auto rew = (twohot_.loss(n.reward(post_feat), batch.reward) * row_weight).mean();
+  const auto reward_logits = n.reward(post_feat);       // [B, T, bins]
+  const auto cont_logit = n.cont(post_feat).squeeze(-1);  // [B, T]
+  const auto rew = (twohot_.loss(reward_logits, batch.reward) * row_weight).mean();
   const auto con_target = (1.0 - batch.is_terminal) * o.gamma;
-  const auto con = (-Bernoulli{n.cont(post_feat).squeeze(-1)}.log_prob(con_target) * row_weight).mean();
+  const auto con = (-Bernoulli{cont_logit}.log_prob(con_target) * row_weight).mean();
   auto wm = o.scale_dyn * dyn + o.scale_rep * rep + o.scale_rew * rew + o.scale_con * con;
   metric("wm/dyn", dyn);
   metric("wm/rep", rep);
   metric("wm/reward", rew);
   metric("wm/continue", con);
+  // what the heads believe on the batch's terminal rows (crash, out of road, success): the rows the
+  // agent must foresee to slow down, about 1 in 100 of the data. Logged only for batches that hold
+  // one, so the training log's mean is over terminal rows, not diluted by batches without any.
+  {
+    torch::NoGradGuard no_grad;
+    const auto terminal = batch.is_terminal > 0.5;  // [B, T] bool
+    const int64_t n_terminal = terminal.sum().item<int64_t>();
+    if (n_terminal > 0) {
+      const auto predicted = twohot_.mean(reward_logits).masked_select(terminal);
+      const auto target = batch.reward.masked_select(terminal);
+      metric("wm/terminal_reward_abs_err", (predicted - target).abs().mean());
+      metric("wm/terminal_reward_pred", predicted.mean());
+      metric("wm/terminal_p_cont", Bernoulli{cont_logit}.prob().masked_select(terminal).mean());
+      metric("wm/terminal_rows", torch::tensor(static_cast<double>(n_terminal)));
+    }
+  }
   const auto post_feat_flat = post_feat.reshape({num, -1});
   if (n.representation) {
     for (const auto& term : n.representation->compute({post_feat_flat, &enc, obs_flat})) {

@@ -321,6 +321,34 @@ TEST(WmAgent, TerminalWeightScalesTheRewardAndContinueLossOfTerminalRowsOnly) {
   EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
+TEST(WmAgent, TerminalRowMetricsReportTheHeadsOnTerminalRowsOnly) {
+  auto o = tiny_options();
+  torch::manual_seed(11);
+  WorldModelAgent agent(tiny_spec(), o);
+  drive(&agent, 60, 7, 3);
+  auto batch = agent.replay().sample(4, 8, torch::kCPU);
+  const auto terminal = batch.is_terminal > 0.5;
+  const int64_t n_terminal = terminal.sum().item<int64_t>();
+  ASSERT_GT(n_terminal, 0);
+  torch::manual_seed(23);
+  const auto l = agent.compute_losses(batch);
+  // the heads' predictions recomputed from the returned posterior, on the terminal rows only
+  torch::NoGradGuard no_grad;
+  auto& n = *agent.nets();
+  const auto feat = n.rssm->feat(l.posterior);
+  const auto predicted = TwoHot{}.mean(n.reward(feat)).masked_select(terminal);
+  const auto target = batch.reward.masked_select(terminal);
+  const auto p_cont = torch::sigmoid(n.cont(feat).squeeze(-1)).masked_select(terminal);
+  EXPECT_NEAR(metric_of(l, "wm/terminal_reward_pred"), predicted.mean().item<double>(), 1e-5);
+  EXPECT_NEAR(metric_of(l, "wm/terminal_reward_abs_err"), (predicted - target).abs().mean().item<double>(), 1e-5);
+  EXPECT_NEAR(metric_of(l, "wm/terminal_p_cont"), p_cont.mean().item<double>(), 1e-5);
+  EXPECT_DOUBLE_EQ(metric_of(l, "wm/terminal_rows"), static_cast<double>(n_terminal));
+  // a batch without terminal rows reports none of them (no zeros to dilute the log's means)
+  batch.is_terminal.zero_();
+  torch::manual_seed(23);
+  for (const auto& m : agent.compute_losses(batch).metrics) EXPECT_EQ(m.name.rfind("wm/terminal_", 0), std::string::npos) << m.name;
+}
+
 // the largest |change| of one update over a group of tensors
 double max_step(const std::vector<torch::Tensor>& ps, const std::vector<torch::Tensor>& before) {
   double m = 0.0;
