@@ -61,6 +61,7 @@ ReplayOptions replay_options(const WorldModelOptions& o, const ObservationSpec& 
     r.latent_classes = o.classes;
   }
   r.online_window = o.replay_online ? o.length + o.replay_context : 0;
+  r.terminal_share = o.replay_terminal_share;
   return r;
 }
 

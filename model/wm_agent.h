@@ -55,6 +55,10 @@ struct WorldModelOptions {
   /// DreamerV3's online queue (`replay.online`): every new window of length + context steps is
   /// trained on in the next batches before uniform sampling resumes.
   bool replay_online = true;
+  /// Not DreamerV3's (0 = uniform, DreamerV3): the share of each batch's sequences drawn to end
+  /// on a stored terminal step (crash, out of road, success), so the reward and continue heads
+  /// see the events that end episodes in every batch (ReplayOptions::terminal_share). In [0, 1).
+  double replay_terminal_share = 0.0;
 
   // imagination and returns
   int64_t horizon = 15;              ///< imagined steps H
@@ -134,6 +138,7 @@ struct WorldModelOptions {
     v("replay_capacity", o.replay_capacity);
     v("replay_context", o.replay_context);
     v("replay_online", o.replay_online);
+    v("replay_terminal_share", o.replay_terminal_share);
     v("horizon", o.horizon);
     v("gamma", o.gamma);
     v("lambda", o.lambda);

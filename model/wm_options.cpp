@@ -49,6 +49,7 @@ void WorldModelOptions::validate() const {
   need(batch * length >= 2, "batch * length must be >= 2 (Barlow statistics)");
   need(replay_capacity >= batch * length, "replay_capacity must hold at least batch * length steps");
   need(replay_context == 0 || replay_context == 1, "replay_context must be 0 or 1");
+  need(replay_terminal_share >= 0 && replay_terminal_share < 1, "replay_terminal_share must be in [0, 1)");
   need(horizon >= 1, "horizon must be >= 1");
   need(gamma > 0 && gamma <= 1 && lambda >= 0 && lambda <= 1, "gamma must be in (0, 1] and lambda in [0, 1]");
   need(entropy >= 0, "entropy must be >= 0");

@@ -1,6 +1,7 @@
 #include "model/wm_replay.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -15,6 +16,10 @@ SequenceReplay::SequenceReplay(const ReplayOptions& options) : options_(options)
   if (options.latent_deter < 0 || options.latent_stoch < 0 || options.online_window < 0 ||
       (options.latent_stoch > 0 && (options.latent_classes < 2 || options.latent_classes > 256))) {
     throw std::invalid_argument("SequenceReplay: latent sizes and online_window must be >= 0, latent_classes in [2, 256]");
+  }
+  if (!(options.terminal_share >= 0.0 && options.terminal_share < 1.0)) {
+    throw std::invalid_argument("SequenceReplay: terminal_share must be in [0, 1), got " +
+                                std::to_string(options.terminal_share));
   }
 }
 
@@ -70,6 +75,10 @@ void SequenceReplay::add(const ReplayStep& s) {
     std::fill_n(stoch_.begin() + slot * ls, ls, uint8_t{0});
   }
   latent_valid_[slot] = has_latent ? 1 : 0;
+  // the step now at `slot` replaced the oldest one: drop its terminal id if it had one
+  const int64_t oldest_kept = total_added_ + 1 - size_;
+  while (!terminal_ids_.empty() && terminal_ids_.front() < oldest_kept) terminal_ids_.pop_front();
+  if (s.is_terminal) terminal_ids_.push_back(total_added_);
   ++total_added_;
   // DreamerV3's online queue: consecutive, non-overlapping windows of the newest steps
   const int64_t w = options_.online_window;
@@ -113,6 +122,11 @@ ReplayBatch SequenceReplay::sample(int64_t batch, int64_t length, const torch::D
   // logical index of the oldest step in the buffer, counted in steps ever added
   const int64_t oldest = total_added_ - size_;
   std::uniform_int_distribution<int64_t> start_dist(0, size_ - span);
+  // terminal windows: the terminal ids whose window [id - span + 1, id] lies inside the buffer
+  // (terminal_ids_ is sorted, so they are a suffix of it)
+  const auto first_eligible = std::lower_bound(terminal_ids_.begin(), terminal_ids_.end(), oldest + span - 1);
+  const int64_t eligible = terminal_ids_.end() - first_eligible;
+  int64_t terminal_rows = eligible > 0 ? std::llround(options_.terminal_share * static_cast<double>(batch)) : 0;
   for (int64_t b = 0; b < batch; ++b) {
     int64_t start = -1;
     while (start < 0 && !online_queue_.empty()) {
@@ -121,6 +135,11 @@ ReplayBatch SequenceReplay::sample(int64_t batch, int64_t length, const torch::D
       // a queued window needs `span` stored steps from its start (the agent queues exactly
       // length + context); one that was overwritten meanwhile is dropped
       if (logical >= 0 && logical + span <= size_) start = logical;
+    }
+    if (start < 0 && terminal_rows > 0) {
+      --terminal_rows;
+      const int64_t pick = std::uniform_int_distribution<int64_t>(0, eligible - 1)(rng_);
+      start = *(first_eligible + pick) - oldest - span + 1;
     }
     if (start < 0) start = start_dist(rng_);
     if (context > 0) {
@@ -247,10 +266,19 @@ void SequenceReplay::load(torch::serialize::InputArchive& a, const std::string& 
   total_added_ = read_counter(a, p + "total_added");
   read_rng(a, p + "rng", &rng_);
   if (static_cast<int64_t>(reward_.size()) != size_ || static_cast<int64_t>(obs_.size()) != size_ * options_.obs_dim ||
-      static_cast<int64_t>(latent_valid_.size()) != size_ ||
+      static_cast<int64_t>(latent_valid_.size()) != size_ || static_cast<int64_t>(terminal_.size()) != size_ ||
       static_cast<int64_t>(deter_.size()) != size_ * options_.latent_deter ||
       static_cast<int64_t>(stoch_.size()) != size_ * options_.latent_stoch) {
     throw std::runtime_error("SequenceReplay::load: corrupt replay (sizes disagree)");
+  }
+  index_terminals();
+}
+
+void SequenceReplay::index_terminals() {
+  terminal_ids_.clear();
+  const int64_t oldest = total_added_ - size_;
+  for (int64_t i = 0; i < size_; ++i) {
+    if (terminal_[physical(i)]) terminal_ids_.push_back(oldest + i);
   }
 }
 

@@ -25,6 +25,12 @@ struct ReplayOptions {
   /// draws uniformly, so every new step is trained on soon after it arrives. 0 = off. The agent
   /// sets it to length + context.
   int64_t online_window = 0;
+  /// Not DreamerV3's (0 = DreamerV3's uniform sampling): the share of each batch's rows, in [0, 1),
+  /// drawn as windows that end on a stored terminal step (crash, out of road, success), chosen
+  /// uniformly among the stored terminal steps that have a full window before them; the other rows
+  /// are sampled as before. round(share * batch) rows per batch, after any online windows; fewer
+  /// when too few terminal steps are stored. A terminal is one step in ~100 on the driving task.
+  double terminal_share = 0.0;
 };
 
 /// One stored step in DreamerV3's layout: the observation o_t, the reward that arrived with it,
@@ -79,7 +85,8 @@ class SequenceReplay {
   bool can_sample(int64_t length) const { return size_ >= length; }
 
   /// Samples `batch` windows of `length` steps with the buffer's own RNG: queued online windows
-  /// first (when options.online_window > 0), then uniformly. With `context` = 1 each window is
+  /// first (when options.online_window > 0), then round(terminal_share * batch) windows ending on
+  /// a terminal step (when options.terminal_share > 0), then uniformly. With `context` = 1 each window is
   /// preceded by one context step whose stored latent and action fill the batch's start_* and
   /// prev_* fields (DreamerV3's replay context); online windows then span context + length steps.
   ReplayBatch sample(int64_t batch, int64_t length, const torch::Device& device, int64_t context = 0);
@@ -87,6 +94,9 @@ class SequenceReplay {
   /// Writes posterior latents back to the slots of a sampled batch (DreamerV3 refreshes the stored
   /// context latents after every training pass): deter [B, T, D], stoch one-hot [B, T, S, C].
   void update_latents(const torch::Tensor& slot, const torch::Tensor& deter, const torch::Tensor& stoch);
+
+  /// Terminal steps stored (those terminal_share draws from, if a full window precedes them).
+  int64_t terminal_count() const { return static_cast<int64_t>(terminal_ids_.size()); }
 
   /// Windows waiting in the online queue.
   int64_t online_pending() const { return static_cast<int64_t>(online_queue_.size()); }
@@ -97,6 +107,8 @@ class SequenceReplay {
 
  private:
   int64_t physical(int64_t logical) const;
+  /// Rebuilds terminal_ids_ from the stored flags (after load).
+  void index_terminals();
 
   ReplayOptions options_;
   std::vector<float> obs_, action_, residual_, reward_;
@@ -105,6 +117,7 @@ class SequenceReplay {
   std::vector<uint8_t> stoch_;         ///< [capacity * latent_stoch]
   std::vector<uint8_t> latent_valid_;  ///< 1 where a latent is stored
   std::deque<int64_t> online_queue_;   ///< window starts as counts of steps ever added (total_added ids)
+  std::deque<int64_t> terminal_ids_;   ///< stored terminal steps, oldest first, as total_added ids
   int64_t size_ = 0;         ///< stored steps
   int64_t head_ = 0;         ///< physical index of the oldest step
   int64_t total_added_ = 0;

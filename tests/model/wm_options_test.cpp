@@ -48,6 +48,9 @@ TEST(WmOptions, RejectsUnknownKeysAndBadValues) {
   EXPECT_THROW(WorldModelOptions::from_yaml_string("deter: abc\n"), std::invalid_argument);
   EXPECT_THROW(WorldModelOptions::from_yaml_string("deter: 20\n"), std::invalid_argument);  // not / 8 blocks
   EXPECT_THROW(WorldModelOptions::from_yaml_string("device: tpu\n"), std::invalid_argument);
+  EXPECT_THROW(WorldModelOptions::from_yaml_string("replay_terminal_share: 1\n"), std::invalid_argument);
+  EXPECT_THROW(WorldModelOptions::from_yaml_string("replay_terminal_share: -0.1\n"), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(WorldModelOptions::from_yaml_string("replay_terminal_share: 0.25\n").replay_terminal_share, 0.25);
   EXPECT_NO_THROW(WorldModelOptions::from_yaml_string(""));
   // the per-agent switches of older run folders are process settings now (model/process_settings.h)
   EXPECT_EQ(WorldModelOptions::from_yaml_string("flush_denormal: true\ntune_malloc: true\ndeter: 64\n").deter, 64);

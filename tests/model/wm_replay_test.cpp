@@ -1,6 +1,8 @@
 // Tests model/wm_replay.cpp: windows of consecutive steps, ring overwrite, seeding, save/load.
 #include "model/wm_replay.h"
 
+#include <algorithm>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -144,6 +146,72 @@ TEST(WmReplay, LatentsAndQueueSurviveSaveAndLoad) {
   const auto x = a.sample(3, 3, torch::kCPU, 1), y = b.sample(3, 3, torch::kCPU, 1);
   EXPECT_TRUE(torch::equal(x.start_deter, y.start_deter));
   EXPECT_TRUE(torch::equal(x.reward, y.reward));
+}
+
+// a replay of `n` steps whose steps `terminals` end an episode by termination (the next one starts it)
+SequenceReplay with_terminals(ReplayOptions o, int n, std::vector<int> terminals) {
+  SequenceReplay r(o);
+  for (int i = 0; i < n; ++i) {
+    const bool term = std::find(terminals.begin(), terminals.end(), i) != terminals.end();
+    const bool first = i == 0 || std::find(terminals.begin(), terminals.end(), i - 1) != terminals.end();
+    auto s = step(static_cast<float>(i), first);
+    s.is_last = term;
+    s.is_terminal = term;
+    r.add(s);
+  }
+  return r;
+}
+
+TEST(WmReplay, TerminalShareDrawsWindowsEndingOnATerminalStep) {
+  ReplayOptions o = opts(200);
+  o.terminal_share = 0.25;
+  // terminals at 3 (too early for a window of 5 + context 1 before it), 40, 95 and 150
+  auto r = with_terminals(o, 160, {3, 40, 95, 150});
+  EXPECT_EQ(r.terminal_count(), 4);
+  std::set<float> ends;
+  for (int draw = 0; draw < 40; ++draw) {
+    const auto b = r.sample(8, 5, torch::kCPU, 1);
+    // round(0.25 * 8) = 2 rows end on a terminal step, the first rows after the (empty) online queue
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_FLOAT_EQ(b.is_terminal[i][4].item<float>(), 1.0f);
+      EXPECT_FLOAT_EQ(b.reward[i][0].item<float>() + 4, b.reward[i][4].item<float>());  // consecutive steps
+      ends.insert(b.reward[i][4].item<float>());
+    }
+  }
+  EXPECT_EQ(ends, (std::set<float>{40.0f, 95.0f, 150.0f}));  // all eligible ones, never step 3
+  // share 0 (DreamerV3) draws uniformly: rows rarely end on one of 4 terminals in 160 steps
+  auto u = with_terminals(opts(200), 160, {3, 40, 95, 150});
+  int ending = 0;
+  for (int draw = 0; draw < 40; ++draw) ending += u.sample(8, 5, torch::kCPU, 1).is_terminal.select(1, 4).sum().item<int>();
+  EXPECT_LT(ending, 40);  // expected 320 rows * 3/155 = 6; a share of 0.25 would give 80
+}
+
+TEST(WmReplay, TerminalShareForgetsOverwrittenTerminalsAndSurvivesSaveAndLoad) {
+  ReplayOptions o = opts(50, 11);
+  o.terminal_share = 0.5;
+  auto r = with_terminals(o, 120, {20, 60, 100});  // steps 0-69 overwritten: 20 and 60 are gone
+  EXPECT_EQ(r.terminal_count(), 1);
+  for (int draw = 0; draw < 10; ++draw) {
+    const auto b = r.sample(4, 6, torch::kCPU);
+    EXPECT_FLOAT_EQ(b.reward[0][5].item<float>(), 100.0f);
+    EXPECT_FLOAT_EQ(b.reward[1][5].item<float>(), 100.0f);
+  }
+  torch::serialize::OutputArchive out;
+  r.save(out, "r/");
+  std::stringstream buf;
+  out.save_to(buf);
+  torch::serialize::InputArchive in;
+  in.load_from(buf);
+  SequenceReplay loaded(o);
+  loaded.load(in, "r/");
+  EXPECT_EQ(loaded.terminal_count(), 1);
+  EXPECT_TRUE(torch::equal(r.sample(4, 6, torch::kCPU).reward, loaded.sample(4, 6, torch::kCPU).reward));
+  // no terminal stored yet: every row is uniform
+  auto none = with_terminals(o, 30, {});
+  EXPECT_FLOAT_EQ(none.sample(4, 6, torch::kCPU).is_terminal.sum().item<float>(), 0.0f);
+  ReplayOptions bad = opts(50);
+  bad.terminal_share = 1.0;
+  EXPECT_THROW(SequenceReplay{bad}, std::invalid_argument);
 }
 
 TEST(WmReplay, RingDropsOldestSteps) {

@@ -1,0 +1,29 @@
+# configs/cpu/lidar-ad.yaml (the L1 LIDAR-AD recipe: delta 0.5, pathwise actor, terminal_weight 10) with
+# replay_terminal_share 0.25: 2 of the 8 sequences of every batch end on a stored terminal step.
+# Session 13's L1 trial: do the reward and continue heads then keep the roundabout's out-of-road rows
+# (wm/terminal_* metrics, docs/learning-runs.md)?
+deter: 128
+hidden: 64
+units: 64
+batch: 8
+length: 32
+train_ratio: 64
+actor_grad: dynamics
+actor_max_std: 0.3
+critic_context: true
+explore_hold_steps: 5000
+explore_hold_length: 20
+obs_norm: true
+obs_norm_steps: 5000
+optimizer: {lr: 3.0e-4, warmup: 50, actor_lr_scale: 0.3}
+gamma: 0.99
+terminal_weight: 10
+replay_terminal_share: 0.25
+lidar_ad:
+  rawm:
+    max_residual: 0.5
+    eps: 0.02
+  dlir:
+    detach_embedding: true
+  arc:
+    horizon: 10  # the default K, written out so that the K sweep's K10 is Table III's training
