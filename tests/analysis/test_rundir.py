@@ -1,7 +1,8 @@
 """Tests analysis/rundir.py, eval_table.py and ladder_table.py on run folders laid out as
 `lidarad train` writes them: a half-written last metrics line (a killed run) is skipped, a damaged
 line elsewhere is an error naming file and line, an evaluation repeated at one env step (a resumed
-run) is listed once, and the ladder summary finds the first SR >= 90 % and the lowest SR after it."""
+run) is listed once, the ladder summary finds the first SR >= 90 % and the lowest SR after it, and
+the terminal-head table averages the wm/terminal_* keys in windows of env steps."""
 import io
 import json
 import os
@@ -14,7 +15,7 @@ from pathlib import Path
 SOURCE_DIR = Path(os.environ.get("LIDARAD_SOURCE_DIR", Path(__file__).resolve().parents[2]))
 sys.path.insert(0, str(SOURCE_DIR))
 
-from analysis import eval_table, ladder_table, rundir  # noqa: E402
+from analysis import eval_table, ladder_table, rundir, terminal_heads  # noqa: E402
 
 
 def ev(step, sr, ret=100.0, speed=30.0):
@@ -91,6 +92,35 @@ class Tables(InTempDir):
         self.assertIn("| 15000 | 0 | 90.0 | 100.0 | 4.2 | — |", text)
         with self.assertRaises(rundir.RunDirError):
             ladder_table.report(self.root / "empty")
+
+
+class TerminalHeads(InTempDir):
+
+    @staticmethod
+    def train(step, pred, rows=2.0):
+        return {"type": "train", "env_step": step, "wm/terminal_reward_pred": pred,
+                "wm/terminal_reward_abs_err": abs(-5.0 - pred), "wm/terminal_p_cont": 0.5, "wm/terminal_rows": rows}
+
+    def test_windows_average_the_records_they_hold(self):
+        d = write_run(self.root, "run", [
+            {"type": "train", "env_step": 2000, "loss": 1.0},  # before the heads had a terminal row
+            self.train(4000, -1.0), self.train(6000, -3.0, rows=4.0), ev(6000, 0.5),
+            self.train(12000, -2.0), self.train(14000, -4.0)])
+        w = terminal_heads.windows(d, 6000)
+        self.assertEqual([(lo, hi) for lo, hi, _ in w], [(0, 6000), (6000, 12000), (12000, 18000)])
+        self.assertAlmostEqual(w[0][2]["wm/terminal_reward_pred"], -2.0)
+        self.assertAlmostEqual(w[0][2]["wm/terminal_reward_abs_err"], 3.0)
+        self.assertAlmostEqual(w[0][2]["wm/terminal_rows"], 3.0)
+        self.assertAlmostEqual(w[2][2]["wm/terminal_reward_pred"], -4.0)
+        text = terminal_heads.table([d], 6000)
+        self.assertIn("| run | 0-6k | -2.00 | 3.00 | 0.50 | 3.00 |", text)
+
+    def test_command_refuses_a_folder_without_metrics(self):
+        (self.root / "empty").mkdir()
+        err = io.StringIO()
+        with redirect_stderr(err), redirect_stdout(io.StringIO()):
+            self.assertEqual(terminal_heads.main([str(self.root / "empty")]), 2)
+        self.assertIn("metrics.jsonl: no such file", err.getvalue())
 
 
 if __name__ == "__main__":

@@ -1,0 +1,67 @@
+#!/usr/bin/python3
+"""What the world models' reward and continue heads predict on the replayed terminal rows, in
+windows of env steps, as a Markdown table.
+
+    /usr/bin/python3 -m analysis.terminal_heads [--window 12000] RUN_DIR [RUN_DIR ...]
+
+Reads the train records of each RUN_DIR/metrics.jsonl that carry `wm/terminal_reward_pred`,
+`wm/terminal_reward_abs_err`, `wm/terminal_p_cont` and `wm/terminal_rows` (docs/training.md; the
+world-model agents log them since session 12) and prints, per run and window of env steps, their
+means over the records logged in the window: reward predicted / |error| / P(continue) and the
+terminal rows per batch that held one. A record at env step s falls in window floor((s - 1) / W),
+so the record logged at 12000 closes the window 0-12k. A run without these keys has no rows.
+"""
+import argparse
+import sys
+from pathlib import Path
+
+if __package__ in (None, ""):
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from analysis.rundir import RunDirError, metrics_records  # noqa: E402
+
+KEYS = ("wm/terminal_reward_pred", "wm/terminal_reward_abs_err", "wm/terminal_p_cont", "wm/terminal_rows")
+
+
+def windows(run_dir, window: int):
+    """[(window start, window end, {key: mean})] in env steps, for the windows holding a record."""
+    if not (Path(run_dir) / "metrics.jsonl").is_file():
+        raise RunDirError(f"{Path(run_dir) / 'metrics.jsonl'}: no such file (expected a lidarad train run directory)")
+    sums = {}
+    for rec in metrics_records(run_dir):
+        if rec.get("type") != "train" or not all(k in rec for k in KEYS):
+            continue
+        w = (int(rec["env_step"]) - 1) // window
+        acc = sums.setdefault(w, [0, {k: 0.0 for k in KEYS}])
+        acc[0] += 1
+        for k in KEYS:
+            acc[1][k] += float(rec[k])
+    return [(w * window, (w + 1) * window, {k: v / n for k, v in s.items()}) for w, (n, s) in sorted(sums.items())]
+
+
+def table(run_dirs, window: int) -> str:
+    out = ["| run | env steps | reward predicted | abs error | P(continue) | terminal rows / batch |",
+           "|---|---|---|---|---|---|"]
+    for run_dir in run_dirs:
+        for lo, hi, m in windows(run_dir, window):
+            out.append(f"| {Path(run_dir).name} | {lo // 1000}-{hi // 1000}k | {m[KEYS[0]]:.2f} | {m[KEYS[1]]:.2f} | "
+                       f"{m[KEYS[2]]:.2f} | {m[KEYS[3]]:.2f} |")
+    return "\n".join(out)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("run_dirs", nargs="+", help="lidarad train run directories")
+    p.add_argument("--window", type=int, default=12000, help="window length in env steps (default 12000)")
+    a = p.parse_args(argv)
+    if a.window <= 0:
+        p.error("--window must be > 0")
+    try:
+        print(table(a.run_dirs, a.window))
+    except RunDirError as e:
+        print(f"terminal_heads: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
