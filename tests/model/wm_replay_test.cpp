@@ -24,6 +24,17 @@ ReplayStep step(float id, bool first = false) {
 
 ReplayOptions opts(int64_t cap, uint64_t seed = 7) { return ReplayOptions{cap, 3, 2, seed}; }
 
+// saves `from` to an in-memory archive and loads it into `to` (which throws what load() throws)
+void save_and_load(const SequenceReplay& from, SequenceReplay* to) {
+  torch::serialize::OutputArchive out;
+  from.save(out, "r/");
+  std::stringstream buf;
+  out.save_to(buf);
+  torch::serialize::InputArchive in;
+  in.load_from(buf);
+  to->load(in, "r/");
+}
+
 TEST(WmReplay, SamplesConsecutiveWindows) {
   SequenceReplay r(opts(100));
   for (int i = 0; i < 30; ++i) r.add(step(static_cast<float>(i), i % 10 == 0));
@@ -134,14 +145,8 @@ TEST(WmReplay, ContextGivesTheStoredLatentAndTheTruePreviousAction) {
 TEST(WmReplay, LatentsAndQueueSurviveSaveAndLoad) {
   SequenceReplay a(latent_opts(50, 4));
   for (int i = 0; i < 10; ++i) a.add(latent_step(static_cast<float>(i)));
-  torch::serialize::OutputArchive out;
-  a.save(out, "r/");
-  std::stringstream buf;
-  out.save_to(buf);
-  torch::serialize::InputArchive in;
-  in.load_from(buf);
   SequenceReplay b(latent_opts(50, 4));
-  b.load(in, "r/");
+  save_and_load(a, &b);
   EXPECT_EQ(b.online_pending(), a.online_pending());
   const auto x = a.sample(3, 3, torch::kCPU, 1), y = b.sample(3, 3, torch::kCPU, 1);
   EXPECT_TRUE(torch::equal(x.start_deter, y.start_deter));
@@ -196,14 +201,8 @@ TEST(WmReplay, TerminalShareForgetsOverwrittenTerminalsAndSurvivesSaveAndLoad) {
     EXPECT_FLOAT_EQ(b.reward[0][5].item<float>(), 100.0f);
     EXPECT_FLOAT_EQ(b.reward[1][5].item<float>(), 100.0f);
   }
-  torch::serialize::OutputArchive out;
-  r.save(out, "r/");
-  std::stringstream buf;
-  out.save_to(buf);
-  torch::serialize::InputArchive in;
-  in.load_from(buf);
   SequenceReplay loaded(o);
-  loaded.load(in, "r/");
+  save_and_load(r, &loaded);
   EXPECT_EQ(loaded.terminal_count(), 1);
   EXPECT_TRUE(torch::equal(r.sample(4, 6, torch::kCPU).reward, loaded.sample(4, 6, torch::kCPU).reward));
   // no terminal stored yet: every row is uniform
@@ -240,24 +239,14 @@ TEST(WmReplay, SeededSamplerIsDeterministic) {
 TEST(WmReplay, SaveLoadRestoresContentsAndSampler) {
   SequenceReplay a(opts(12, 5)), b(opts(12, 99));
   for (int i = 0; i < 17; ++i) a.add(step(static_cast<float>(i), i == 3));
-  torch::serialize::OutputArchive out;
-  a.save(out, "r/");
-  std::stringstream ss;
-  out.save_to(ss);
-  torch::serialize::InputArchive in;
-  in.load_from(ss);
-  b.load(in, "r/");
+  save_and_load(a, &b);
   EXPECT_EQ(b.size(), 12);
   EXPECT_EQ(b.total_added(), 17);
   const auto x = a.sample(6, 5, torch::kCPU), y = b.sample(6, 5, torch::kCPU);
   EXPECT_TRUE(torch::equal(x.obs, y.obs));
   EXPECT_TRUE(torch::equal(x.is_first, y.is_first));
   SequenceReplay wrong(opts(13));
-  torch::serialize::InputArchive in2;
-  std::stringstream ss2;
-  out.save_to(ss2);
-  in2.load_from(ss2);
-  EXPECT_THROW(wrong.load(in2, "r/"), std::runtime_error);
+  EXPECT_THROW(save_and_load(a, &wrong), std::runtime_error);
 }
 
 TEST(WmReplay, RejectsWrongSizesAndShortBuffer) {
