@@ -49,7 +49,7 @@ def table(run_dirs, window: int) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python3 -m analysis.terminal_heads", description=__doc__.split("\n\n")[0])
     p.add_argument("run_dirs", nargs="+", help="lidarad train run directories")
     p.add_argument("--window", type=int, default=12000, help="window length in env steps (default 12000)")
     a = p.parse_args(argv)
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
     try:
         print(table(a.run_dirs, a.window))
     except RunDirError as e:
-        print(f"terminal_heads: {e}", file=sys.stderr)
+        print(f"analysis.terminal_heads: {e}", file=sys.stderr)
         return 2
     return 0
 
