@@ -28,8 +28,9 @@ struct ReplayOptions {
   /// Not DreamerV3's (0 = DreamerV3's uniform sampling): the share of each batch's rows, in [0, 1),
   /// drawn as windows that end on a stored terminal step (crash, out of road, success), chosen
   /// uniformly among the stored terminal steps that have a full window before them; the other rows
-  /// are sampled as before. round(share * batch) rows per batch, after any online windows; fewer
-  /// when too few terminal steps are stored. A terminal is one step in ~100 on the driving task.
+  /// are sampled as before. round(share * batch) rows per batch (drawn with replacement), after any
+  /// online windows; none while no stored terminal step has a full window before it. A terminal is
+  /// about one step in 100 on the driving task.
   double terminal_share = 0.0;
 };
 
