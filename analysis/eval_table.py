@@ -13,16 +13,14 @@ from pathlib import Path
 
 if __package__ in (None, ""):
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from analysis.rundir import RunDirError, metrics_records  # noqa: E402
+from analysis.rundir import RunDirError, train_run_records  # noqa: E402
 
 
 def rows(run_dir):
     """(eval record, the train record logged before it) for each evaluation of the run, once per
     env step (a resumed or finished run may evaluate the same step twice: the first is kept)."""
-    if not (Path(run_dir) / "metrics.jsonl").is_file():
-        raise RunDirError(f"{Path(run_dir) / 'metrics.jsonl'}: no such file (expected a lidarad train run directory)")
     last_train, seen = {}, set()
-    for rec in metrics_records(run_dir):
+    for rec in train_run_records(run_dir):
         if rec.get("type") == "train":
             last_train = rec
         elif rec.get("type") == "eval" and rec.get("env_step") not in seen:

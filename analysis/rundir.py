@@ -51,6 +51,15 @@ def metrics_records(run_dir) -> List[dict]:
     return out
 
 
+def train_run_records(run_dir) -> List[dict]:
+    """metrics_records() of a directory that must be a train run: a RunDirError when it has no
+    metrics.jsonl."""
+    path = Path(run_dir) / "metrics.jsonl"
+    if not path.is_file():
+        raise RunDirError(f"{path}: no such file (expected a lidarad train run directory)")
+    return metrics_records(run_dir)
+
+
 def eval_records(run_dir, kind: str = "eval") -> List[dict]:
     """The evaluation records of a train run's metrics.jsonl, in order (type `kind`)."""
     return [rec for rec in metrics_records(run_dir) if rec.get("type") == kind]

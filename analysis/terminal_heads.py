@@ -17,17 +17,15 @@ from pathlib import Path
 
 if __package__ in (None, ""):
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from analysis.rundir import RunDirError, metrics_records  # noqa: E402
+from analysis.rundir import RunDirError, train_run_records  # noqa: E402
 
 KEYS = ("wm/terminal_reward_pred", "wm/terminal_reward_abs_err", "wm/terminal_p_cont", "wm/terminal_rows")
 
 
 def windows(run_dir, window: int):
     """[(window start, window end, {key: mean})] in env steps, for the windows holding a record."""
-    if not (Path(run_dir) / "metrics.jsonl").is_file():
-        raise RunDirError(f"{Path(run_dir) / 'metrics.jsonl'}: no such file (expected a lidarad train run directory)")
     sums = {}
-    for rec in metrics_records(run_dir):
+    for rec in train_run_records(run_dir):
         if rec.get("type") != "train" or not all(k in rec for k in KEYS):
             continue
         w = (int(rec["env_step"]) - 1) // window
