@@ -416,7 +416,7 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   }
   timings_.world_model_forward = seconds_since(t0);
 
-  // imagination from every posterior state. With REINFORCE nothing of the rollout needs a graph
+  // imagination from every posterior state of the sequences the actor and critic learn from. With REINFORCE nothing of the rollout needs a graph
   // but the actor's outputs; with the pathwise ("dynamics") gradient the whole rollout keeps its
   // graph so that the lambda-return can be differentiated into the action samples.
   t0 = Clock::now();
@@ -429,10 +429,23 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   const auto replay_prev_action =
       shift_transition_inputs(batch.action, with_context ? batch.prev_action : torch::Tensor()) *
       (1.0 - batch.is_first).unsqueeze(-1);
+  // those sequences: all, or (replay_terminal_share_actor false) the ones the terminal share did
+  // not draw; `ac_rows` selects them along the batch dimension
+  torch::Tensor keep;  // [B'] int64; undefined = all B
+  if (!o.replay_terminal_share_actor && batch.terminal_drawn.defined()) {
+    const auto drawn = batch.terminal_drawn > 0.5;
+    if (drawn.any().item<bool>()) keep = torch::nonzero(drawn.logical_not()).squeeze(-1);
+  }
+  const auto ac_rows = [&keep](const torch::Tensor& x) { return keep.defined() ? x.index_select(0, keep) : x; };
+  const auto post_ac = keep.defined() ? states.post.select(keep) : states.post;  // [B', T, ...]
+  const auto prev_action_ac = ac_rows(replay_prev_action);                         // [B', T, A]
+  const auto is_terminal_ac = ac_rows(batch.is_terminal), is_last_ac = ac_rows(batch.is_last);  // [B', T]
+  const auto reward_ac = ac_rows(batch.reward);                                    // [B', T]
+  const int64_t b_ac = post_ac.deter.size(0), num_ac = b_ac * t_len;  // B', N' = B' * T
   {
     torch::AutoGradMode rollout_grad(pathwise);
-    auto state = states.post.flatten_time().detach();
-    auto prev_action = replay_prev_action.reshape({num, a_dim});
+    auto state = post_ac.flatten_time().detach();
+    auto prev_action = prev_action_ac.reshape({num_ac, a_dim});
     feats.push_back(rssm->feat(state));
     prev_actions.push_back(prev_action);
     for (int64_t k = 0; k < h_len; ++k) {
@@ -453,8 +466,8 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
       prev_actions.push_back(prev_action);
     }
   }
-  const auto feat_seq = torch::stack(feats, 0);  // [H+1, N, F]; a graph only with the pathwise gradient
-  const auto critic_in = critic_input(feat_seq, torch::stack(prev_actions, 0));  // [H+1, N, F (+ context)]
+  const auto feat_seq = torch::stack(feats, 0);  // [H+1, N', F]; a graph only with the pathwise gradient
+  const auto critic_in = critic_input(feat_seq, torch::stack(prev_actions, 0));  // [H+1, N', F (+ context)]
   timings_.imagination = seconds_since(t0);
 
   // returns, actor, critic and replay value losses
@@ -462,22 +475,22 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   using torch::indexing::Slice;
   torch::Tensor rew_im, con_im, v_slow, v_slow_rep;
   // with its gradient: the replay value loss also trains the world model through the posterior
-  const auto rep_critic_in = critic_input(post_feat, replay_prev_action);  // [B, T, F (+ context)]
+  const auto rep_critic_in = critic_input(ac_rows(post_feat), prev_action_ac);  // [B', T, F (+ context)]
   {
     torch::NoGradGuard no_grad;
     const auto tail = feat_seq.index({Slice(1, torch::indexing::None)});
-    rew_im = twohot_.mean(n.reward(tail));                                     // [H, N]
-    const auto con_start = ((1.0 - batch.is_terminal.reshape({1, num})) * o.gamma);
-    con_im = torch::cat({con_start, torch::sigmoid(n.cont(tail).squeeze(-1))}, 0);  // [H+1, N]
-    v_slow = twohot_.mean(slow_critic_(critic_in.index({Slice(0, h_len)})));   // [H, N]
-    v_slow_rep = twohot_.mean(slow_critic_(rep_critic_in));                    // [B, T]
+    rew_im = twohot_.mean(n.reward(tail));                                     // [H, N']
+    const auto con_start = ((1.0 - is_terminal_ac.reshape({1, num_ac})) * o.gamma);
+    con_im = torch::cat({con_start, torch::sigmoid(n.cont(tail).squeeze(-1))}, 0);  // [H+1, N']
+    v_slow = twohot_.mean(slow_critic_(critic_in.index({Slice(0, h_len)})));   // [H, N']
+    v_slow_rep = twohot_.mean(slow_critic_(rep_critic_in));                    // [B', T]
   }
-  const auto critic_logits = n.critic(critic_in.detach());  // [H+1, N, K]
+  const auto critic_logits = n.critic(critic_in.detach());  // [H+1, N', K]
   const auto value = twohot_.mean(critic_logits).detach();  // [H+1, N]
-  const auto returns = lambda_returns(rew_im, con_im, value, o.lambda);            // [H, N], no gradient
-  const auto weight = torch::cumprod(con_im, 0).index({Slice(0, h_len)}).detach();  // [H, N]
+  const auto returns = lambda_returns(rew_im, con_im, value, o.lambda);            // [H, N'], no gradient
+  const auto weight = torch::cumprod(con_im, 0).index({Slice(0, h_len)}).detach();  // [H, N']
   if (torch::isfinite(returns).all().item<bool>()) retnorm_.update(returns);
-  const BoundedNormal dist{torch::stack(means, 0), torch::stack(stds, 0)};  // [H, N, A]
+  const BoundedNormal dist{torch::stack(means, 0), torch::stack(stds, 0)};  // [H, N', A]
   const auto ent = dist.entropy();
   torch::Tensor actor_loss;
   if (pathwise) {
@@ -499,21 +512,21 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
       (weight * (twohot_.loss(logits_h, returns) + o.slowreg * twohot_.loss(logits_h, v_slow))).mean();
 
   // replay value loss: lambda-return on the real sequence bootstrapped with the imagined R_0
-  const auto boot = returns[0].reshape({b, t_len}).detach();
+  const auto boot = returns[0].reshape({b_ac, t_len}).detach();
   std::vector<torch::Tensor> rep_ret(static_cast<size_t>(t_len - 1));
   {
     torch::NoGradGuard no_grad;
     auto next = boot.select(1, t_len - 1);
     for (int64_t k = t_len - 2; k >= 0; --k) {
-      const auto live = (1.0 - batch.is_terminal.select(1, k + 1)) * o.gamma;
-      const auto cont = (1.0 - batch.is_last.select(1, k + 1)) * o.lambda;
-      next = batch.reward.select(1, k + 1) + live * ((1.0 - cont) * boot.select(1, k + 1) + cont * next);
+      const auto live = (1.0 - is_terminal_ac.select(1, k + 1)) * o.gamma;
+      const auto cont = (1.0 - is_last_ac.select(1, k + 1)) * o.lambda;
+      next = reward_ac.select(1, k + 1) + live * ((1.0 - cont) * boot.select(1, k + 1) + cont * next);
       rep_ret[static_cast<size_t>(k)] = next;
     }
   }
-  const auto rep_returns = torch::stack(rep_ret, 1);                                     // [B, T-1]
-  const auto rep_weight = (1.0 - batch.is_last.index({Slice(), Slice(0, t_len - 1)}));   // [B, T-1]
-  const auto rep_logits = n.critic(rep_critic_in.index({Slice(), Slice(0, t_len - 1)}));  // [B, T-1, K]
+  const auto rep_returns = torch::stack(rep_ret, 1);                                     // [B', T-1]
+  const auto rep_weight = (1.0 - is_last_ac.index({Slice(), Slice(0, t_len - 1)}));      // [B', T-1]
+  const auto rep_logits = n.critic(rep_critic_in.index({Slice(), Slice(0, t_len - 1)}));  // [B', T-1, K]
   const auto repval_loss =
       (rep_weight * (twohot_.loss(rep_logits, rep_returns) +
                      o.slowreg * twohot_.loss(rep_logits, v_slow_rep.index({Slice(), Slice(0, t_len - 1)}))))

@@ -59,6 +59,11 @@ struct WorldModelOptions {
   /// on a stored terminal step (crash, out of road, success), so the reward and continue heads
   /// see the events that end episodes in every batch (ReplayOptions::terminal_share). In [0, 1).
   double replay_terminal_share = 0.0;
+  /// What the terminal-share sequences train: true = everything, as the other sequences (they are
+  /// also imagination starts and rows of the replay value loss); false = the world-model losses
+  /// only, so the actor, the critic and the return percentiles see the online and uniform
+  /// sequences alone (B - round(share * B) of them). No effect with replay_terminal_share 0.
+  bool replay_terminal_share_actor = true;
 
   // imagination and returns
   int64_t horizon = 15;              ///< imagined steps H
@@ -139,6 +144,7 @@ struct WorldModelOptions {
     v("replay_context", o.replay_context);
     v("replay_online", o.replay_online);
     v("replay_terminal_share", o.replay_terminal_share);
+    v("replay_terminal_share_actor", o.replay_terminal_share_actor);
     v("horizon", o.horizon);
     v("gamma", o.gamma);
     v("lambda", o.lambda);

@@ -1,4 +1,5 @@
 // WorldModelOptions: size presets, validation and YAML (declared in model/wm_agent.h).
+#include <cmath>
 #include <map>
 #include <stdexcept>
 
@@ -50,6 +51,8 @@ void WorldModelOptions::validate() const {
   need(replay_capacity >= batch * length, "replay_capacity must hold at least batch * length steps");
   need(replay_context == 0 || replay_context == 1, "replay_context must be 0 or 1");
   need(replay_terminal_share >= 0 && replay_terminal_share < 1, "replay_terminal_share must be in [0, 1)");
+  need(replay_terminal_share_actor || std::llround(replay_terminal_share * static_cast<double>(batch)) < batch,
+       "replay_terminal_share_actor false needs round(replay_terminal_share * batch) < batch (the actor's sequences)");
   need(horizon >= 1, "horizon must be >= 1");
   need(gamma > 0 && gamma <= 1 && lambda >= 0 && lambda <= 1, "gamma must be in (0, 1] and lambda in [0, 1]");
   need(entropy >= 0, "entropy must be >= 0");

@@ -103,6 +103,7 @@ ReplayBatch SequenceReplay::sample(int64_t batch, int64_t length, const torch::D
   auto las = torch::empty({batch, length});
   auto ter = torch::empty({batch, length});
   auto slots = torch::empty({batch, length}, torch::kInt64);
+  auto drawn = torch::zeros({batch});
   float* po = obs.data_ptr<float>();
   float* pa = act.data_ptr<float>();
   float* pr = res.data_ptr<float>();
@@ -140,6 +141,7 @@ ReplayBatch SequenceReplay::sample(int64_t batch, int64_t length, const torch::D
       --terminal_rows;
       const int64_t pick = std::uniform_int_distribution<int64_t>(0, eligible - 1)(rng_);
       start = *(first_eligible + pick) - oldest - span + 1;
+      drawn.data_ptr<float>()[b] = 1.0f;
     }
     if (start < 0) start = start_dist(rng_);
     if (context > 0) {
@@ -182,6 +184,7 @@ ReplayBatch SequenceReplay::sample(int64_t batch, int64_t length, const torch::D
     out.prev_residual = prev_res.to(device);
   }
   out.slot = slots;
+  out.terminal_drawn = drawn.to(device);
   return out;
 }
 

@@ -65,6 +65,9 @@ struct ReplayBatch {
   torch::Tensor prev_action;     ///< its action a_{-1}, [B, A] (the true previous action)
   torch::Tensor prev_residual;   ///< its residual du_{-1}, [B, A]
   torch::Tensor slot;            ///< buffer slot of every window step, [B, T] int64 (CPU), for update_latents
+  /// 1 for the windows drawn by the terminal share (ReplayOptions::terminal_share), 0 for the
+  /// online and uniform ones, [B] float32 on the batch's device.
+  torch::Tensor terminal_drawn;
 };
 
 /// A ring buffer of steps in insertion order; sequences are windows of consecutive steps drawn

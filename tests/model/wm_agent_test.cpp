@@ -321,6 +321,49 @@ TEST(WmAgent, TerminalWeightScalesTheRewardAndContinueLossOfTerminalRowsOnly) {
   EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
+TEST(WmAgent, TerminalShareSequencesTrainOnlyTheWorldModelWhenTheActorIsKeptOffThem) {
+  // four agents made and trained alike (their heads start at zero output, which scores every
+  // target alike): {share rows reach the actor, they do not} x {batch, the same batch with another
+  // sequence 1}. Each scores one batch once (the return percentiles move with every call).
+  std::vector<std::unique_ptr<WorldModelAgent>> agents;
+  for (bool share_actor : {true, true, false, false}) {
+    auto o = tiny_options();
+    o.replay_terminal_share_actor = share_actor;
+    torch::manual_seed(11);
+    agents.push_back(std::make_unique<WorldModelAgent>(tiny_spec(), o));
+    drive(agents.back().get(), 80, 7, 3, true);
+  }
+  ASSERT_GT(agents[0]->num_updates(), 0);
+  auto batch = agents[0]->replay().sample(4, 8, torch::kCPU);
+  batch.terminal_drawn = torch::tensor({0.f, 1.f, 0.f, 0.f});  // as if the share had drawn sequence 1
+  auto other = batch;
+  other.obs = batch.obs.clone();
+  other.reward = batch.reward.clone();
+  other.obs[1] = torch::rand(batch.obs[1].sizes());
+  other.reward[1] = -5.0;
+  std::vector<WorldModelLosses> l;
+  for (size_t i = 0; i < agents.size(); ++i) {
+    torch::manual_seed(23);  // compute_losses outside train_step samples from the global generator
+    l.push_back(agents[i]->compute_losses(i % 2 == 0 ? batch : other));
+  }
+  // the world model sees sequence 1 either way
+  EXPECT_NE(metric_of(l[0], "wm/reward"), metric_of(l[1], "wm/reward"));
+  EXPECT_NE(metric_of(l[2], "wm/reward"), metric_of(l[3], "wm/reward"));
+  // the actor and critic see it only when the share rows reach them
+  for (const char* name : {"actor/loss", "critic/loss", "critic/repval", "returns/mean"}) {
+    EXPECT_NE(metric_of(l[0], name), metric_of(l[1], name)) << name;
+    EXPECT_DOUBLE_EQ(metric_of(l[2], name), metric_of(l[3], name)) << name;
+  }
+  // a batch whose rows all came from the share cannot leave the actor any
+  auto bad = tiny_options();
+  bad.batch = 2;
+  bad.replay_terminal_share = 0.75;
+  bad.replay_terminal_share_actor = false;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad.replay_terminal_share = 0.25;
+  EXPECT_NO_THROW(bad.validate());
+}
+
 TEST(WmAgent, TerminalRowMetricsReportTheHeadsOnTerminalRowsOnly) {
   auto o = tiny_options();
   torch::manual_seed(11);

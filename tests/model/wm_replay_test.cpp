@@ -177,6 +177,8 @@ TEST(WmReplay, TerminalShareDrawsWindowsEndingOnATerminalStep) {
   for (int draw = 0; draw < 40; ++draw) {
     const auto b = r.sample(8, 5, torch::kCPU, 1);
     // round(0.25 * 8) = 2 rows end on a terminal step, the first rows after the (empty) online queue
+    // and are marked as the share's draws; the uniform rows are not
+    EXPECT_TRUE(torch::equal(b.terminal_drawn, torch::tensor({1.f, 1.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f})));
     for (int i = 0; i < 2; ++i) {
       EXPECT_FLOAT_EQ(b.is_terminal[i][4].item<float>(), 1.0f);
       EXPECT_FLOAT_EQ(b.reward[i][0].item<float>() + 4, b.reward[i][4].item<float>());  // consecutive steps
@@ -187,7 +189,11 @@ TEST(WmReplay, TerminalShareDrawsWindowsEndingOnATerminalStep) {
   // share 0 (DreamerV3) draws uniformly: rows rarely end on one of 4 terminals in 160 steps
   auto u = with_terminals(opts(200), 160, {3, 40, 95, 150});
   int ending = 0;
-  for (int draw = 0; draw < 40; ++draw) ending += u.sample(8, 5, torch::kCPU, 1).is_terminal.select(1, 4).sum().item<int>();
+  for (int draw = 0; draw < 40; ++draw) {
+    const auto b = u.sample(8, 5, torch::kCPU, 1);
+    ending += b.is_terminal.select(1, 4).sum().item<int>();
+    EXPECT_FLOAT_EQ(b.terminal_drawn.sum().item<float>(), 0.0f);
+  }
   EXPECT_LT(ending, 40);  // expected 320 rows * 3/155 = 6; a share of 0.25 would give 80
 }
 
