@@ -1,15 +1,23 @@
 #!/usr/bin/python3
 """The learning-ladder table: SR / RC / RW / AS of every run's evaluations against env steps.
 
-    /usr/bin/python3 -m analysis.ladder_table DIR
+    /usr/bin/python3 -m analysis.ladder_table DIR [DIR ...]
+    /usr/bin/python3 -m analysis.ladder_table --wide 6250 DIR [DIR ...]
 
-DIR holds run directories (any depth) written by `lidarad train`. For each run it prints one row
-per evaluation (env step, SR %, RC %, RW mean, AS km/h, SD = mean |Δsteer| per step), then a summary
-line: the first evaluation with SR >= 90 %, the lowest SR of the evaluations after it, the best SR,
-the last one, and the lowest AS of the evaluations after 10k env steps (issue 12's "never stands
-still": above 10 km/h).
+Each DIR is a run directory written by `lidarad train` or holds some (any depth). For each run it
+prints one row per evaluation (env step, SR %, RC %, RW mean, AS km/h, SD = mean |Δsteer| per step),
+then a summary line: the first evaluation with SR >= 90 %, the lowest SR of the evaluations after
+it, the best SR, the last one, and the lowest AS of the evaluations after 10k env steps (issue 12's
+"never stands still": above 10 km/h).
+
+`--wide EVERY` prints the runs' curves side by side instead: one row per run, one column per
+nominal evaluation step k * EVERY (an evaluation at env step s goes to column round(s / EVERY)),
+each cell the SR %, with the AS in km/h in brackets where it is below 10. Runs whose names differ
+only in a trailing `_sN` (the seed) also get a row with their mean SR, in the columns every one of
+them has.
 """
 import argparse
+import re
 import sys
 from pathlib import Path
 
@@ -35,14 +43,55 @@ def summary(evs):
             min(speeds) if speeds else None)
 
 
-def report(root: Path) -> str:
+def named_runs(root: Path):
+    """(name, run directory) of every run in or under `root`: the name is the path below `root`,
+    or root's own name when it is a run."""
+    if (root / "metrics.jsonl").is_file():
+        return [(root.name, root)]
     runs = sorted(p.parent for p in root.rglob("metrics.jsonl"))
     if not runs:
         raise RunDirError(f"no run directories (metrics.jsonl) under {root}")
+    return [(str(run.relative_to(root)), run) for run in runs]
+
+
+SEED_SUFFIX = re.compile(r"^(.*)_s(\d+)$")
+
+
+def wide(named, every: int) -> str:
+    """The curves of the (name, run directory) pairs side by side (see the module's text)."""
+    if every <= 0:
+        raise ValueError("--wide needs a positive number of env steps")
+    curves, groups = [], {}
+    for name, run in named:
+        cells = {}
+        for e in (rec for rec, _ in rows(run)):
+            cells.setdefault(round(e["env_step"] / every), (100 * e["eval/success_rate"], e["eval/average_speed_kmh"]))
+        curves.append((name, cells))
+        m = SEED_SUFFIX.match(name)
+        if m:
+            groups.setdefault(m.group(1), []).append(cells)
+    cols = sorted({c for _, cells in curves for c in cells if c > 0})
+    if not cols:
+        raise RunDirError("no evaluations in these runs")
+    cols = list(range(cols[0], cols[-1] + 1))
+    label = lambda c: f"{c * every / 1000:g}k"  # noqa: E731
+    out = ["| run | " + " | ".join(label(c) for c in cols) + " |", "|---|" + "---:|" * len(cols)]
+    for name, cells in curves:
+        shown = [f"{cells[c][0]:.0f}" + (f" ({cells[c][1]:.1f})" if cells[c][1] < 10 else "") if c in cells else ""
+                 for c in cols]
+        out.append(f"| {name} | " + " | ".join(shown) + " |")
+    for base, seeds in groups.items():
+        if len(seeds) < 2:
+            continue
+        means = [f"{sum(s[c][0] for s in seeds) / len(seeds):.1f}" if all(c in s for s in seeds) else "" for c in cols]
+        out.append(f"| {base}_s* (mean of {len(seeds)}) | " + " | ".join(means) + " |")
+    return "\n".join(out)
+
+
+def report(root: Path) -> str:
     out, lines = [], []
-    for run in runs:
+    for name, run in named_runs(root):
         evs = [rec for rec, _ in rows(run)]
-        name = str(run.relative_to(root))
         out += [f"\n### {name}\n", "| env step | SR % | RC % | RW | AS km/h | SD |", "|---:|---:|---:|---:|---:|---:|"]
         for e in evs:
             sd = e.get("eval/steering_delta")
@@ -61,10 +110,16 @@ def report(root: Path) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python3 -m analysis.ladder_table", description=__doc__.split("\n\n")[0])
-    ap.add_argument("root", metavar="DIR")
+    ap.add_argument("roots", nargs="+", metavar="DIR")
+    ap.add_argument("--wide", type=int, metavar="EVERY", help="curves side by side, a column per EVERY env steps")
     a = ap.parse_args(argv)
+    if a.wide is not None and a.wide <= 0:
+        ap.error("--wide needs a positive number of env steps")
     try:
-        print(report(Path(a.root)))
+        if a.wide is not None:
+            print(wide([nr for root in a.roots for nr in named_runs(Path(root))], a.wide))
+        else:
+            print("\n".join(report(Path(root)) for root in a.roots))
     except RunDirError as err:
         print(f"analysis.ladder_table: {err}", file=sys.stderr)
         return 2

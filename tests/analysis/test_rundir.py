@@ -1,8 +1,8 @@
 """Tests analysis/rundir.py, eval_table.py and ladder_table.py on run folders laid out as
 `lidarad train` writes them: a half-written last metrics line (a killed run) is skipped, a damaged
 line elsewhere is an error naming file and line, an evaluation repeated at one env step (a resumed
-run) is listed once, the ladder summary finds the first SR >= 90 % and the lowest SR after it, and
-the terminal-head table averages the wm/terminal_* keys in windows of env steps."""
+run) is listed once, the ladder summary finds the first SR >= 90 % and the lowest SR after it, the
+wide table lines curves up by their nominal evaluation steps, and the terminal-head table averages the wm/terminal_* keys in windows of env steps."""
 import io
 import json
 import os
@@ -92,6 +92,26 @@ class Tables(InTempDir):
         self.assertIn("| 15000 | 0 | 90.0 | 100.0 | 4.2 | — |", text)
         with self.assertRaises(rundir.RunDirError):
             ladder_table.report(self.root / "empty")
+
+    def test_wide_table_puts_each_evaluation_in_its_nominal_column_and_averages_seeds(self):
+        # evaluations land a few steps after their nominal step; 6,250 and 6,361 share column 1
+        write_run(self.root, "L1/a_s1", [ev(6361, 0.0, speed=1.5), ev(12500, 0.5), ev(18800, 1.0)])
+        write_run(self.root, "L1/a_s2", [ev(6250, 0.2), ev(12600, 0.3, speed=30.0)])
+        write_run(self.root, "L1/b", [ev(12550, 0.1, speed=9.5)])
+        text = ladder_table.wide(ladder_table.named_runs(self.root / "L1"), 6250)
+        lines = text.splitlines()
+        self.assertEqual(lines[0], "| run | 6.25k | 12.5k | 18.75k |")
+        self.assertIn("| a_s1 | 0 (1.5) | 50 | 100 |", lines)
+        self.assertIn("| a_s2 | 20 | 30 |  |", lines)
+        self.assertIn("| b |  | 10 (9.5) |  |", lines)
+        # the mean over seeds only where both seeds have the column
+        self.assertIn("| a_s* (mean of 2) | 10.0 | 40.0 |  |", lines)
+        # a run directory given itself is named by its own folder
+        self.assertEqual(ladder_table.named_runs(self.root / "L1" / "b"), [("b", self.root / "L1" / "b")])
+        err = io.StringIO()
+        with redirect_stderr(err), redirect_stdout(io.StringIO()):
+            self.assertEqual(ladder_table.main(["--wide", "6250", str(self.root / "none")]), 2)
+        self.assertIn("no run directories", err.getvalue())
 
 
 class TerminalHeads(InTempDir):
