@@ -66,29 +66,18 @@ Action parse_probe(const std::string& text) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  CLI::App app{"compare a world model's imagined returns with the env's for fixed action sequences"};
+/// What the command line asks for (see main's options).
+struct ProbeArgs {
   std::string run_dir, scenario;
   uint64_t seed = 10000;
   int warmup = 0, steps = 30, along = 0;
-  std::vector<std::string> probes = {"1,0", "0.5,0", "0,0", "-1,0", "0.5,0.5", "0.5,-0.5"};
-  app.add_option("--checkpoint", run_dir, "run directory written by `lidarad train` (its latest checkpoint) or one of its checkpoints/step_N folders")->required();
-  app.add_option("--scenario", scenario, "scenario YAML (default: the run's own)");
-  app.add_option("--seed", seed, "scenario seed of the episode")->capture_default_str();
-  app.add_option("--warmup", warmup, "steps the agent's deterministic policy drives first")->capture_default_str();
-  app.add_option("--steps", steps, "steps each probe action is held")->capture_default_str();
-  app.add_option("--probe", probes, "held actions ACC,STEER (normalised, [-1, 1])")->capture_default_str();
-  app.add_option("--along", along, "instead of probes: follow the policy's own episode, imagining H steps ahead of each step");
-  CLI11_PARSE(app, argc, argv);
-  lidarad::model::apply_process_settings(lidarad::model::ProcessSettings{});
+  std::vector<std::string> probes;
+};
 
-  lidarad::apps::CheckpointRef ref{lidarad::apps::RunDir(""), ""};
-  try {
-    ref = lidarad::apps::resolve_checkpoint(run_dir);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
+int run_probe(const ProbeArgs& args) {
+  const auto& [run_dir, given_scenario, seed, warmup, steps, along, probes] = args;
+  std::string scenario = given_scenario;
+  const auto ref = lidarad::apps::resolve_checkpoint(run_dir);
   const YAML::Node config = YAML::LoadFile(ref.run.config());
   const auto name = config["train"]["agent"].as<std::string>();
   if (scenario.empty()) scenario = config["train"]["scenario"].as<std::string>();
@@ -227,4 +216,26 @@ int main(int argc, char** argv) {
                 r.real_end.c_str(), r.imagined_return, r.imagined_alive);
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  CLI::App app{"compare a world model's imagined returns with the env's for fixed action sequences"};
+  ProbeArgs a;
+  a.probes = {"1,0", "0.5,0", "0,0", "-1,0", "0.5,0.5", "0.5,-0.5"};
+  app.add_option("--checkpoint", a.run_dir, "run directory written by `lidarad train` (its latest checkpoint) or one of its checkpoints/step_N folders")->required();
+  app.add_option("--scenario", a.scenario, "scenario YAML (default: the run's own)");
+  app.add_option("--seed", a.seed, "scenario seed of the episode")->capture_default_str();
+  app.add_option("--warmup", a.warmup, "steps the agent's deterministic policy drives first")->capture_default_str();
+  app.add_option("--steps", a.steps, "steps each probe action is held")->capture_default_str();
+  app.add_option("--probe", a.probes, "held actions ACC,STEER (normalised, [-1, 1])")->capture_default_str();
+  app.add_option("--along", a.along, "instead of probes: follow the policy's own episode, imagining H steps ahead of each step");
+  CLI11_PARSE(app, argc, argv);
+  lidarad::model::apply_process_settings(lidarad::model::ProcessSettings{});
+  try {
+    return run_probe(a);
+  } catch (const std::exception& e) {
+    // a bad run folder, scenario or config is an input error, not a crash
+    std::fprintf(stderr, "bench_model_wm_probe: %s\n", e.what());
+    return 2;
+  }
 }

@@ -67,6 +67,34 @@ ReplayOptions replay_options(const WorldModelOptions& o, const ObservationSpec& 
 
 }  // namespace
 
+HorizonSurvival horizon_survival(const torch::Tensor& imagined_cont, const torch::Tensor& is_terminal,
+                                 const torch::Tensor& is_last, double gamma) {
+  torch::NoGradGuard no_grad;
+  using torch::indexing::Slice;
+  const int64_t h_len = imagined_cont.size(0), b = is_terminal.size(0), t_len = is_terminal.size(1);
+  HorizonSurvival out;
+  if (t_len - h_len < 1) return out;
+  const int64_t starts = t_len - h_len;  // t = 0 .. T - H - 1
+  const auto first = Slice(0, starts);
+  // imagined: the product of the per-step continue probabilities (the head predicts gamma * P)
+  const auto alive_im =
+      (imagined_cont / gamma).clamp_max(1.0).prod(0).reshape({b, t_len}).index({Slice(), first});  // [B, T-H]
+  auto terminal_ahead = torch::zeros({b, starts}, is_terminal.options());
+  auto truncated_ahead = torch::zeros({b, starts}, is_terminal.options());
+  const auto truncation = is_last * (1.0 - is_terminal);  // [B, T]
+  for (int64_t j = 1; j <= h_len; ++j) {
+    const auto ahead = Slice(j, j + starts);
+    terminal_ahead = torch::maximum(terminal_ahead, is_terminal.index({Slice(), ahead}));
+    truncated_ahead = torch::maximum(truncated_ahead, truncation.index({Slice(), ahead}));
+  }
+  const auto counted = (1.0 - is_last.index({Slice(), first})) * (1.0 - truncated_ahead);  // [B, T-H]
+  out.starts = static_cast<int64_t>(counted.sum().item<double>());
+  if (out.starts == 0) return out;
+  out.imagined = (alive_im * counted).sum().item<double>() / static_cast<double>(out.starts);
+  out.replayed = ((1.0 - terminal_ahead) * counted).sum().item<double>() / static_cast<double>(out.starts);
+  return out;
+}
+
 torch::Tensor lambda_returns(const torch::Tensor& reward, const torch::Tensor& cont, const torch::Tensor& value,
                              double lambda) {
   const int64_t h_len = reward.size(0);
@@ -490,6 +518,14 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   const auto returns = lambda_returns(rew_im, con_im, value, o.lambda);            // [H, N'], no gradient
   const auto weight = torch::cumprod(con_im, 0).index({Slice(0, h_len)}).detach();  // [H, N']
   if (torch::isfinite(returns).all().item<bool>()) retnorm_.update(returns);
+  {
+    const auto survival = horizon_survival(con_im.index({Slice(1, torch::indexing::None)}).detach(), is_terminal_ac,
+                                           is_last_ac, o.gamma);
+    if (survival.starts > 0) {
+      out.metrics.push_back({"imagine/alive_h", survival.imagined});
+      out.metrics.push_back({"replay/alive_h", survival.replayed});
+    }
+  }
   const BoundedNormal dist{torch::stack(means, 0), torch::stack(stds, 0)};  // [H, N', A]
   const auto ent = dist.entropy();
   torch::Tensor actor_loss;

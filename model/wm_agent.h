@@ -217,6 +217,22 @@ struct UpdateTimings {
 torch::Tensor lambda_returns(const torch::Tensor& reward, const torch::Tensor& cont, const torch::Tensor& value,
                              double lambda);
 
+/// How often the imagined and the replayed futures of the same start states survive H steps
+/// (a calibration check of the continue head as the actor uses it; both are logged by training).
+struct HorizonSurvival {
+  double imagined = 0.0;   ///< mean over the starts of prod_{k=1..H} min(1, c_k / gamma), c the imagined continue
+  double replayed = 0.0;   ///< share of the starts whose replayed sequence has no terminal step in (t, t+H]
+  int64_t starts = 0;      ///< starts counted: t + H <= T - 1, the start not the last step of an
+                           ///< episode and no truncation in (t, t+H]; 0 = none (the means are then 0)
+};
+
+/// HorizonSurvival of imagination started from every replayed step. `imagined_cont` [H, B*T] is
+/// gamma * P(continue) of imagined states 1..H, start (b, t) in column b*T + t; is_terminal and
+/// is_last [B, T] are the replayed flags. The replayed futures follow the policy that collected
+/// them, the imagined ones the current actor.
+HorizonSurvival horizon_survival(const torch::Tensor& imagined_cont, const torch::Tensor& is_terminal,
+                                 const torch::Tensor& is_last, double gamma);
+
 /// All trainable modules of the agent, registered under one root (saved and loaded together).
 struct WorldModelNetsImpl : torch::nn::Module {
   std::shared_ptr<EncoderModule> encoder;

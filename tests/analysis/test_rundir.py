@@ -133,7 +133,15 @@ class TerminalHeads(InTempDir):
         self.assertAlmostEqual(w[0][2]["wm/terminal_rows"], 3.0)
         self.assertAlmostEqual(w[2][2]["wm/terminal_reward_pred"], -4.0)
         text = terminal_heads.table([d], 6000)
-        self.assertIn("| run | 0-6k | -2.00 | 3.00 | 0.50 | 3.00 |", text)
+        self.assertIn("| run | 0-6k | -2.00 | 3.00 | 0.50 | 3.00 | — | — |", text)
+
+    def test_survival_columns_average_the_records_that_have_them(self):
+        with_alive = [dict(self.train(2000, -1.0), **{"imagine/alive_h": 0.2, "replay/alive_h": 0.9}),
+                      dict(self.train(4000, -3.0), **{"imagine/alive_h": 0.4, "replay/alive_h": 0.7}),
+                      self.train(5000, -2.0)]  # a record without them counts for the heads only
+        d = write_run(self.root, "run", with_alive)
+        text = terminal_heads.table([d], 6000)
+        self.assertIn("| run | 0-6k | -2.00 | 3.00 | 0.50 | 2.00 | 0.300 | 0.800 |", text)
 
     def test_command_refuses_a_folder_without_metrics(self):
         (self.root / "empty").mkdir()

@@ -364,6 +364,37 @@ TEST(WmAgent, TerminalShareSequencesTrainOnlyTheWorldModelWhenTheActorIsKeptOffT
   EXPECT_NO_THROW(bad.validate());
 }
 
+TEST(WmAgent, HorizonSurvivalComparesImaginedAndReplayedFuturesOfTheSameStarts) {
+  const double g = 0.99;
+  // B = 2, T = 5, H = 2: starts t = 0, 1, 2. Sequence 0 ends by termination at t = 3; sequence 1
+  // is truncated at t = 2, so none of its starts counts (their futures are cut, not ended).
+  auto is_terminal = torch::zeros({2, 5}), is_last = torch::zeros({2, 5});
+  is_terminal[0][3] = 1.0;
+  is_last[0][3] = 1.0;
+  is_last[1][2] = 1.0;
+  auto cont = torch::zeros({2, 10});  // column b * T + t
+  cont.index_put_({torch::indexing::Slice(), 0}, torch::tensor({g, g}));              // survives: 1
+  cont.index_put_({torch::indexing::Slice(), 1}, torch::tensor({0.5 * g, g}));        // 0.5
+  cont.index_put_({torch::indexing::Slice(), 2}, torch::tensor({1.2 * g, 0.2 * g}));  // min(1, 1.2) * 0.2
+  const auto s = horizon_survival(cont, is_terminal, is_last, g);
+  EXPECT_EQ(s.starts, 3);
+  EXPECT_NEAR(s.imagined, (1.0 + 0.5 + 0.2) / 3.0, 1e-6);
+  EXPECT_NEAR(s.replayed, 1.0 / 3.0, 1e-9);  // only t = 0 sees no terminal in (t, t + 2]
+  // no start with a full horizon inside the sequence: nothing counted
+  EXPECT_EQ(horizon_survival(torch::ones({5, 10}), is_terminal, is_last, g).starts, 0);
+  // the agent logs both for its batches (tiny options: T = 8, H = 3)
+  torch::manual_seed(11);
+  WorldModelAgent agent(tiny_spec(), tiny_options());
+  drive(&agent, 60, 7, 3);
+  torch::manual_seed(23);
+  const auto l = agent.compute_losses(agent.replay().sample(4, 8, torch::kCPU));
+  for (const char* name : {"imagine/alive_h", "replay/alive_h"}) {
+    EXPECT_GE(metric_of(l, name), 0.0) << name;
+    EXPECT_LE(metric_of(l, name), 1.0) << name;
+  }
+  EXPECT_LT(metric_of(l, "replay/alive_h"), 1.0);  // episodes of 7 steps: some starts end within 3
+}
+
 TEST(WmAgent, TerminalRowMetricsReportTheHeadsOnTerminalRowsOnly) {
   auto o = tiny_options();
   torch::manual_seed(11);
