@@ -121,7 +121,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0LL, kMaxSeed))
       ->capture_default_str();
   tr->add_option("--out", train.out, "run directory (runs/NAME): config.yaml, metrics.jsonl, episodes.csv, checkpoints/");
-  tr->add_option("--resume", train.resume, "continue the run in this directory from its latest checkpoint");
+  tr->add_option("--resume", train.resume,
+                 "continue the run in this directory from its latest checkpoint, with its own settings (only --steps may be given beside it)");
   tr->add_option("--config", train.agent_config, "YAML file with the agent's options (unknown keys are errors)");
   auto* tr_density = tr->add_option("--density", train_density, "traffic density in [0, 1] (overrides the scenario)");
   tr->add_option("--eval-every", train.eval_every, "env steps between evaluations (0 = only at the end)")
@@ -196,6 +197,19 @@ int main(int argc, char** argv) {
       if (train.env.gui || train.env.attach_port > 0) train.env.backend = lidarad::cosim::BackendKind::kTraci;
       if (train.resume.empty() && (train.agent.empty() || train.scenario.empty()))
         throw lidarad::InputError("train needs --agent and --scenario (or --resume RUN_DIR)");
+      if (!train.resume.empty()) {
+        // a resumed run takes every setting from its config.yaml: an option given beside --resume
+        // would be ignored, so it is refused
+        std::string given;
+        for (const auto* opt : tr->get_options()) {
+          const std::string name = opt->get_name();
+          if (opt->count() > 0 && name != "--resume" && name != "--steps" && name != "--help")
+            given += (given.empty() ? "" : ", ") + name;
+        }
+        if (!given.empty())
+          throw lidarad::InputError("train --resume takes the run's settings from RUN_DIR/config.yaml; only --steps "
+                                    "may be given with it (got " + given + ")");
+      }
       const auto r = lidarad::apps::run_train(train);
       if (r.interrupted) return 130;
     }

@@ -290,6 +290,24 @@ TEST_F(UntrustedInputs, NumericOptionsOutOfRangeAreRefusedBeforeAnythingRuns) {
   EXPECT_NE(help.output.find("--seed UINT:INT in [0 - 2147483647]"), std::string::npos) << help.output;
 }
 
+// `train --resume` takes every setting from the run's config.yaml, so an option given beside it
+// (which it would ignore) is refused before the run directory is read; --steps is the exception.
+TEST_F(UntrustedInputs, ResumeRefusesOptionsItWouldIgnore) {
+#ifndef LIDARAD_WITH_MODEL
+  GTEST_SKIP() << "built without the model library (LIDARAD_BUILD_MODEL=OFF): no lidarad train";
+#else
+  const std::string run = quoted((dir_ / "no-such-run").string());
+  ProgramRun r = lidarad("train --resume " + run + " --steps 10 --backend traci --eval-every 5");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("only --steps may be given with it (got --eval-every, --backend)"), std::string::npos)
+      << r.output;
+  // --steps alone passes this check and reaches the run directory
+  r = lidarad("train --resume " + run + " --steps 10");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("not a training run"), std::string::npos) << r.output;
+#endif
+}
+
 // A checkpoint damaged on disk (one flipped bit, a truncated file) is refused by `eval` and by
 // `train --resume` with exit 2 and the damaged file's name, before anything of it is loaded;
 // restored, it loads again.
