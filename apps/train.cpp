@@ -222,6 +222,11 @@ TrainResult run_train(const TrainOptions& given) {
     rs << seed_rng;
     st.seed_rng = rs.str();
   };
+  // the step of the next periodic checkpoint, past the one being written, so that a checkpoint
+  // stores it (a resumed run would otherwise write another at its first episode end)
+  auto advance_next_checkpoint = [&]() {
+    while (st.next_checkpoint <= st.env_steps) st.next_checkpoint += o.checkpoint_every;
+  };
 
 
   std::ofstream metrics(run.metrics(), std::ios::app);
@@ -367,13 +372,14 @@ TrainResult run_train(const TrainOptions& given) {
     }
     if (st.env_steps >= st.next_checkpoint || stop.requested()) {
       record_seed_rng();
+      advance_next_checkpoint();
       save_checkpoint(run, *agent, st);
-      while (st.next_checkpoint <= st.env_steps) st.next_checkpoint += o.checkpoint_every;
     }
   }
   result.interrupted = stop.requested();
   if (!result.interrupted) run_evaluation();
   record_seed_rng();
+  advance_next_checkpoint();
   save_checkpoint(run, *agent, st);
   if (!result.interrupted && o.keep_eval_checkpoints) run.write_eval_checkpoint(st.env_steps, checkpoint_contents(*agent, st));
   if (o.progress && result.interrupted)

@@ -97,6 +97,29 @@ TEST(Train, RunsCheckpointsAndResumes) {
   EXPECT_GE(b.updates, a.updates + 140);
 }
 
+// A checkpoint stores the step of the next periodic one, past its own: a run resumed from it (after
+// a crash, when no final checkpoint was written) does not write another at its first episode end.
+TEST(Train, CheckpointsStoreTheStepOfTheNextOne) {
+  TrainOptions o = small_sac_run("train-next-ck", 3);
+  // episodes of at most 40 steps, so several periodic checkpoints (written between episodes)
+  o.scenario = short_straight_scenario(std::filesystem::path(o.out).parent_path().string(), "short", 40);
+  o.density = 0.0;
+  o.steps = 250;
+  o.eval_every = 0;
+  o.checkpoint_every = 60;
+  o.log_every = 100;
+  run_train(o);
+  int checkpoints = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.out + "/checkpoints")) {
+    if (!entry.is_directory()) continue;
+    std::ifstream t(entry.path() / "trainer.json");
+    const auto j = nlohmann::json::parse(t);
+    EXPECT_GT(j.at("next_checkpoint").get<long long>(), j.at("env_steps").get<long long>()) << entry.path();
+    ++checkpoints;
+  }
+  EXPECT_EQ(checkpoints, 2);  // the newest periodic one and the final one (older ones are pruned)
+}
+
 // --keep-eval-checkpoints: one eval_N folder per evaluation (eval records of metrics.jsonl), each
 // an agent that loads and scores the same deterministic return as the evaluation that logged it;
 // the option is stored with the run, so a resumed run keeps them too
