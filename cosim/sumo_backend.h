@@ -563,17 +563,19 @@ bool SumoBackend<Api>::move_ego(const Pose2& centre, double speed, double length
   } catch (const libsumo::FatalTraCIError& e) {
     fail("SUMO connection lost while moving the ego", e);
   } catch (const std::exception&) {
-    // not mappable onto its route (e.g. far off it): place it exactly instead
+    // not mappable onto its route (the ego is off it): leave the stand-in on its route for this
+    // step, moving at the ego's speed. Placing it exactly instead (moveToXY keepRoute 2, which
+    // re-routes it onto whatever lane lies there, junction lanes included) made SUMO 1.15 abort
+    // in its next step (MSVehicle::getBackPositionOnLane assertion; docs/learning-runs.md, session 14).
   }
   try {
-    Api::Vehicle::moveToXY(kEgoId, "", -1, fx, fy, angle, 2, kMatchThreshold);
     Api::Vehicle::setSpeed(kEgoId, std::max(0.0, speed));
-    return true;
   } catch (const libsumo::FatalTraCIError& e) {
     fail("SUMO connection lost while moving the ego", e);
   } catch (const std::exception&) {
-    return false;
+    // not in the net this step (SUMO dropped it); the next placement re-inserts it
   }
+  return false;
 }
 
 template <typename Api>

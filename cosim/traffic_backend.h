@@ -149,8 +149,10 @@ class TrafficBackend {
   /// Inserts the ego on `route` (speed mode 0, lane-change mode 0: SUMO never moves it itself)
   /// and reports the vehicles around it after every step.
   virtual void add_ego(RouteHandle route, const std::string& type_id, int lane, double pos, double speed) = 0;
-  /// Places the ego (centre pose, m/s) for the next step, mapped onto its route when possible.
-  /// Re-inserts it first if SUMO dropped it. Returns false when SUMO could not place it.
+  /// Places the ego (centre pose, m/s) for the next step, mapped onto its route. Re-inserts it
+  /// first if SUMO dropped it. Returns false when the pose does not map onto the route: the
+  /// stand-in then stays on its route for the step, moved by SUMO at `speed` (an exact placement
+  /// off the route made SUMO 1.15 abort; docs/learning-runs.md, session 14).
   virtual bool move_ego(const Pose2& centre, double speed, double length) = 0;
   /// Takes the ego out of SUMO (until the next add_ego); for measuring SUMO without the ego.
   virtual void remove_ego() = 0;

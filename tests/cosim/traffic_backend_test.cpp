@@ -195,6 +195,30 @@ TEST(TrafficBackend, AttachesToARunningServer) {
   stop_process(pid);
 }
 
+// A pose that does not map onto the ego's route (here 40 m beside its one-lane road, beyond the
+// 10 m match radius) is not forced into SUMO: move_ego says so, and the stand-in stays on its
+// route, moved by SUMO at the given speed (exact placements off the route made SUMO 1.15 abort).
+TEST(TrafficBackend, EgoPoseOffItsRouteLeavesTheStandInOnTheRoute) {
+  auto backend = make_traffic_backend(BackendKind::kLibsumo);
+  auto o = straight_options();
+  o.net_file = testing::net_path("single_lane");
+  backend->start(o);
+  add_ego_on_ab(backend.get(), 50.0);
+  backend->step();
+  ASSERT_TRUE(backend->ego_in_network());
+  EXPECT_TRUE(backend->move_ego(Pose2{60.0, -1.75, 0.0}, 10.0, 4.515));
+  backend->step();
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_FALSE(backend->move_ego(Pose2{60.0 + k, 40.0, 0.0}, 10.0, 4.515));
+    backend->step();
+    EXPECT_TRUE(backend->ego_in_network());
+  }
+  // back on the road it is placed again
+  EXPECT_TRUE(backend->move_ego(Pose2{70.0, -1.75, 0.0}, 10.0, 4.515));
+  backend->step();
+  EXPECT_TRUE(backend->ego_in_network());
+}
+
 TEST(TrafficBackend, EgoDroppedBySumoIsInsertedAgain) {
   auto backend = make_traffic_backend(BackendKind::kLibsumo);
   auto o = straight_options();
