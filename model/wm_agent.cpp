@@ -444,9 +444,10 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   }
   timings_.world_model_forward = seconds_since(t0);
 
-  // imagination from every posterior state of the sequences the actor and critic learn from. With REINFORCE nothing of the rollout needs a graph
-  // but the actor's outputs; with the pathwise ("dynamics") gradient the whole rollout keeps its
-  // graph so that the lambda-return can be differentiated into the action samples.
+  // imagination from every posterior state of the sequences the actor and critic learn from. With
+  // REINFORCE nothing of the rollout needs a graph but the actor's outputs; with the pathwise
+  // ("dynamics") gradient the whole rollout keeps its graph so that the lambda-return can be
+  // differentiated into the action samples.
   t0 = Clock::now();
   const int64_t h_len = o.horizon;
   const bool pathwise = o.actor_grad == "dynamics";
@@ -514,7 +515,7 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
     v_slow_rep = twohot_.mean(slow_critic_(rep_critic_in));                    // [B', T]
   }
   const auto critic_logits = n.critic(critic_in.detach());  // [H+1, N', K]
-  const auto value = twohot_.mean(critic_logits).detach();  // [H+1, N]
+  const auto value = twohot_.mean(critic_logits).detach();  // [H+1, N']
   const auto returns = lambda_returns(rew_im, con_im, value, o.lambda);            // [H, N'], no gradient
   const auto weight = torch::cumprod(con_im, 0).index({Slice(0, h_len)}).detach();  // [H, N']
   if (torch::isfinite(returns).all().item<bool>()) retnorm_.update(returns);
