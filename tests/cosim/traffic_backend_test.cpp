@@ -195,16 +195,22 @@ TEST(TrafficBackend, AttachesToARunningServer) {
   stop_process(pid);
 }
 
-// A pose that does not map onto the ego's route (here 40 m beside its one-lane road, beyond the
-// 10 m match radius) is not forced into SUMO: move_ego says so, and the stand-in stays on its
-// route, moved by SUMO at the given speed (exact placements off the route made SUMO 1.15 abort).
-TEST(TrafficBackend, EgoPoseOffItsRouteLeavesTheStandInOnTheRoute) {
+// libsumo on the one-lane net with the ego inserted at `pos` m along edge ab, after one step
+std::unique_ptr<TrafficBackend> single_lane_with_ego(double pos) {
   auto backend = make_traffic_backend(BackendKind::kLibsumo);
   auto o = straight_options();
   o.net_file = testing::net_path("single_lane");
   backend->start(o);
-  add_ego_on_ab(backend.get(), 50.0);
+  add_ego_on_ab(backend.get(), pos);
   backend->step();
+  return backend;
+}
+
+// A pose that does not map onto the ego's route (here 40 m beside its one-lane road, beyond the
+// 10 m match radius) is not forced into SUMO: move_ego says so, and the stand-in stays on its
+// route, moved by SUMO at the given speed (exact placements off the route made SUMO 1.15 abort).
+TEST(TrafficBackend, EgoPoseOffItsRouteLeavesTheStandInOnTheRoute) {
+  auto backend = single_lane_with_ego(50.0);
   ASSERT_TRUE(backend->ego_in_network());
   EXPECT_TRUE(backend->move_ego(Pose2{60.0, -1.75, 0.0}, 10.0, 4.515));
   backend->step();
@@ -220,12 +226,7 @@ TEST(TrafficBackend, EgoPoseOffItsRouteLeavesTheStandInOnTheRoute) {
 }
 
 TEST(TrafficBackend, EgoDroppedBySumoIsInsertedAgain) {
-  auto backend = make_traffic_backend(BackendKind::kLibsumo);
-  auto o = straight_options();
-  o.net_file = testing::net_path("single_lane");
-  backend->start(o);
-  add_ego_on_ab(backend.get(), 10.0);
-  backend->step();
+  auto backend = single_lane_with_ego(10.0);
   ASSERT_TRUE(backend->ego_in_network());
   // place it near the end of its one-edge route at speed and let SUMO move it: it arrives and
   // SUMO drops it (what happens when a step is not followed by a placement)
