@@ -93,6 +93,8 @@ class SumoBackend final : public TrafficBackend {
   // SUMO errors become BackendError naming what we were doing (and the server, for TraCI)
   [[noreturn]] void fail(const std::string& what, const std::exception& e) const;
   void select() const;
+  // whether SUMO knows the ego's stand-in, in the net or waiting for insertion (select() first)
+  bool ego_known() const;
   void launch(const SumoStartOptions& options);
   void read_context();
   // the SUMO id of a route / vehicle this backend made; throws InputError for any other handle
@@ -536,15 +538,7 @@ bool SumoBackend<Api>::move_ego(const Pose2& centre, double speed, double length
   const double angle = sumo_from_heading(centre.heading);
   select();
   if (!ego_present_) {
-    bool known = true;
-    try {
-      Api::Vehicle::getRouteIndex(kEgoId);
-    } catch (const libsumo::FatalTraCIError& e) {
-      fail("SUMO connection lost while moving the ego", e);
-    } catch (const std::exception&) {
-      known = false;
-    }
-    if (!known) {
+    if (!ego_known()) {
       // SUMO dropped the ego (it arrived or was removed): insert it again on its route
       try {
         Api::Vehicle::add(kEgoId, ego_route_, ego_type_, "now", "best", "base", "0");
@@ -567,6 +561,19 @@ bool SumoBackend<Api>::move_ego(const Pose2& centre, double speed, double length
     // step, moving at the ego's speed. Placing it exactly instead (moveToXY keepRoute 2, which
     // re-routes it onto whatever lane lies there, junction lanes included) made SUMO 1.15 abort
     // in its next step (MSVehicle::getBackPositionOnLane assertion; docs/learning-runs.md, session 14).
+  }
+  if (!ego_present_) {
+    // the stand-in is not in the net (SUMO dropped it, and it was just added again, or it still
+    // waits for insertion): it would enter at its route's start, a phantom car far from the ego.
+    // Take it out; the first placement that maps onto the route inserts it where the ego is.
+    try {
+      Api::Vehicle::remove(kEgoId);
+    } catch (const libsumo::FatalTraCIError& e) {
+      fail("SUMO connection lost while moving the ego", e);
+    } catch (const std::exception& e) {
+      fail("could not take out the ego's stand-in waiting at its route's start", e);
+    }
+    return false;
   }
   try {
     Api::Vehicle::setSpeed(kEgoId, std::max(0.0, speed));
@@ -606,11 +613,24 @@ std::optional<LinkRight> SumoBackend<Api>::link_right(const std::string& from_la
 }
 
 template <typename Api>
+bool SumoBackend<Api>::ego_known() const {
+  try {
+    Api::Vehicle::getRouteIndex(kEgoId);
+    return true;
+  } catch (const libsumo::FatalTraCIError& e) {
+    fail("SUMO connection lost while looking up the ego", e);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+template <typename Api>
 void SumoBackend<Api>::remove_ego() {
   if (!ego_added_) return;
   try {
     select();
-    Api::Vehicle::remove(kEgoId);
+    // a stand-in that SUMO dropped, or that move_ego took out, is not there to remove
+    if (ego_present_ || ego_known()) Api::Vehicle::remove(kEgoId);
   } catch (const std::exception& e) {
     fail("could not remove the ego", e);
   }

@@ -241,6 +241,35 @@ TEST(TrafficBackend, EgoDroppedBySumoIsInsertedAgain) {
   EXPECT_TRUE(backend->ego_in_network());
 }
 
+// A dropped stand-in is not re-inserted while the ego is off its route: SUMO would put it at the
+// route's start, a phantom car far from the ego. It comes back at the first pose that maps onto the
+// route, and remove_ego works whether the stand-in is there or not.
+TEST(TrafficBackend, DroppedStandInStaysOutWhileTheEgoIsOffItsRoute) {
+  auto backend = single_lane_with_ego(10.0);
+  backend->move_ego(Pose2{390.0, -1.75, 0.0}, 25.0, 4.515);
+  for (int k = 0; k < 20 && backend->ego_in_network(); ++k) backend->step();
+  ASSERT_FALSE(backend->ego_in_network());
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_FALSE(backend->move_ego(Pose2{390.0 + k, 40.0, 0.0}, 10.0, 4.515));
+    backend->step();
+    EXPECT_FALSE(backend->ego_in_network()) << "placement " << k;
+  }
+  EXPECT_TRUE(backend->move_ego(Pose2{100.0, -1.75, 0.0}, 5.0, 4.515));
+  backend->step();
+  EXPECT_TRUE(backend->ego_in_network());
+  EXPECT_FALSE(backend->move_ego(Pose2{100.0, 40.0, 0.0}, 5.0, 4.515));
+  backend->step();
+  EXPECT_TRUE(backend->ego_in_network());  // in the net: it stays on its route
+  backend->remove_ego();
+  EXPECT_FALSE(backend->ego_in_network());
+  // and when the stand-in was taken out
+  backend->add_ego(backend->add_route({"ab"}), "ego_type", 0, 10.0, 0.0);
+  EXPECT_FALSE(backend->move_ego(Pose2{50.0, 40.0, 0.0}, 5.0, 4.515));
+  backend->step();
+  EXPECT_FALSE(backend->ego_in_network());
+  EXPECT_NO_THROW(backend->remove_ego());
+}
+
 // The live view (sumo-gui over TraCI) opens at the asked size, shows the asked width of road around
 // the ego, follows it and draws it in red. sumo-gui needs an X display: the test starts its own Xvfb (package xvfb), and
 // is skipped outside CI when there is none (in CI a missing Xvfb is a failure).
