@@ -1,0 +1,224 @@
+#!/usr/bin/python3
+"""Where and how the episodes of a per-step trace (`lidarad eval --trace FILE`) end:
+
+    /usr/bin/python3 -m analysis.episode_ends TRACE.csv --scenario SCENARIO.yaml [--lidarad BIN]
+    /usr/bin/python3 -m analysis.episode_ends TRACE.csv --net SEED=NET.xml [--net SEED=NET.xml ...]
+                     [--bound 0.98]
+
+prints, as Markdown:
+  - one row per episode: its termination, route completion (%), the SUMO lane its last pose lies
+    nearest to (a name starting with ':' is a junction lane) and how far (m), the speed at the end
+    and the episode's peak speed (km/h), and, for an episode whose nearest lane is a ring lane of a
+    roundabout (`O<k>_ring…` or its junction lanes `:O<k>_ring…`, the procedural maps' ring pieces),
+    whether its last pose lies inside the ring's surface, on it or outside it, and its radial offset
+    from the surface's middle (m, positive outwards; the surface is the ring's lanes with their widths);
+  - the terminations by the road they happen on (the lane name without its lane index);
+  - the commands' time at their bound: the share of all steps with throttle >= BOUND, throttle
+    <= -BOUND and |steer| >= BOUND. LIDAR-AD's actions are bounded by |a| <= 1 - eps (eps of
+    `lidar_ad.rawm`), so BOUND = 1 - eps - 0.001 counts the steps at its bound; the default 0.979
+    is that of eps 0.02 and also counts DreamerV3's and SAC's saturated commands (|a| <= 1).
+
+With --scenario the nets are the ones `lidarad scenarios show SCENARIO --seeds ...` names (they are
+built and cached on the way); --net gives them by hand.
+"""
+import argparse
+import csv
+import re
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import numpy as np
+
+SUMO_TOOLS = "/usr/share/sumo/tools"  # sumolib (Debian's sumo-tools)
+REQUIRED = ("seed", "step", "x_m", "y_m", "speed_kmh", "acc", "steer", "route_completion", "termination")
+RING = re.compile(r"^:?O\d+_ring")
+
+
+class EndsError(ValueError):
+    """Bad input (the message names the file, and the line where there is one)."""
+
+
+def read_trace(path) -> Dict[int, dict]:
+    """Per seed: the steps' x, y (m), speed (km/h), acc, steer as arrays in step order, and the last
+    step's route completion (fraction) and termination."""
+    path = Path(path)
+    try:
+        f = path.open(newline="")
+    except OSError as e:
+        raise EndsError(f"{path}: cannot read the trace ({e.strerror})") from None
+    rows: Dict[int, list] = {}
+    with f:
+        reader = csv.DictReader(f)
+        missing = [c for c in REQUIRED if c not in (reader.fieldnames or [])]
+        if missing:
+            raise EndsError(f"{path}:1: not a lidarad eval --trace file: no column(s) {', '.join(missing)}")
+        for row in reader:
+            try:
+                rows.setdefault(int(row["seed"]), []).append(
+                    (float(row["step"]), float(row["x_m"]), float(row["y_m"]), float(row["speed_kmh"]),
+                     float(row["acc"]), float(row["steer"]), float(row["route_completion"]), row["termination"]))
+            except (TypeError, ValueError):
+                raise EndsError(f"{path}:{reader.line_num}: expected numbers in "
+                                f"{', '.join(c for c in REQUIRED if c != 'termination')}") from None
+    if not rows:
+        raise EndsError(f"{path}: the trace holds no steps")
+    out = {}
+    for seed, steps in rows.items():
+        steps.sort(key=lambda r: r[0])
+        cols = list(zip(*steps))
+        out[seed] = {"x": np.array(cols[1]), "y": np.array(cols[2]), "speed": np.array(cols[3]),
+                     "acc": np.array(cols[4]), "steer": np.array(cols[5]), "rc": cols[6][-1], "end": cols[7][-1]}
+    return out
+
+
+def read_lanes(net_path) -> (Dict[str, np.ndarray], Dict[str, float]):
+    """Every lane of a SUMO net (junction lanes included) by id: its shape, [N, 2] (m), and its width (m)."""
+    if SUMO_TOOLS not in sys.path:
+        sys.path.append(SUMO_TOOLS)
+    try:
+        import sumolib  # noqa: E402  (Debian's sumo-tools)
+    except ImportError:
+        raise EndsError(f"reading nets needs sumolib ({SUMO_TOOLS}, package sumo-tools)") from None
+    if not Path(net_path).is_file():
+        raise EndsError(f"{net_path}: no such net file")
+    net = sumolib.net.readNet(str(net_path), withInternal=True)
+    every = [lane for edge in net.getEdges(withInternal=True) for lane in edge.getLanes()]
+    return ({lane.getID(): np.array(lane.getShape()) for lane in every},
+            {lane.getID(): float(lane.getWidth()) for lane in every})
+
+
+def distance_to_polyline(p: np.ndarray, shape: np.ndarray) -> float:
+    """Shortest distance (m) from point p [2] to the polyline shape [N, 2]."""
+    if len(shape) == 1:
+        return float(np.linalg.norm(p - shape[0]))
+    a, b = shape[:-1], shape[1:]
+    d = b - a
+    length2 = (d * d).sum(1)
+    t = np.clip(((p - a) * d).sum(1) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
+    return float(np.linalg.norm(a + t[:, None] * d - p, axis=1).min())
+
+
+def nearest_lane(p: np.ndarray, lanes: Dict[str, np.ndarray]) -> (str, float):
+    return min(((lid, distance_to_polyline(p, shape)) for lid, shape in lanes.items()), key=lambda x: x[1])
+
+
+def ring_side(p: np.ndarray, lanes: Dict[str, np.ndarray], widths: Dict[str, float]) -> Optional[str]:
+    """Where p lies across the ring: 'inside', 'on' or 'outside' its surface and the radial offset
+    from the surface's middle (m, positive outwards), as "on, +4.2 m"; None on a net without a ring
+    (edges O<k>_ring…; their junction lanes are not used here). The ring's centre is the
+    least-squares circle through all its lane points (Kasa's fit); a lane's radius is the mean
+    distance of its points from that centre, and the surface runs from the inner lane's radius less
+    half its width to the outer lane's radius plus half its width."""
+    ring = {lid: s for lid, s in lanes.items() if RING.match(lid) and not lid.startswith(":")}
+    if not ring:
+        return None
+    pts = np.concatenate(list(ring.values()))
+    # x^2 + y^2 + D x + E y + F = 0 in the least-squares sense; the centre is (-D/2, -E/2)
+    design = np.column_stack([pts, np.ones(len(pts))])
+    coef = np.linalg.lstsq(design, -(pts ** 2).sum(1), rcond=None)[0]
+    centre = -0.5 * coef[:2]
+    radius = {lid: float(np.linalg.norm(s - centre, axis=1).mean()) for lid, s in ring.items()}
+    inner, outer = min(radius, key=radius.get), max(radius, key=radius.get)
+    lo, hi = radius[inner] - 0.5 * widths[inner], radius[outer] + 0.5 * widths[outer]
+    r = float(np.linalg.norm(p - centre))
+    side = "inside" if r < lo else ("outside" if r > hi else "on")
+    return f"{side}, {r - 0.5 * (lo + hi):+.1f} m"
+
+
+def road_of(lane_id: str) -> str:
+    """A lane's road: its id without the trailing lane index (`:O1_ring1_0_2` -> `:O1_ring1_0`)."""
+    return lane_id.rsplit("_", 1)[0] if "_" in lane_id else lane_id
+
+
+def nets_of_scenario(scenario: str, seeds: List[int], lidarad: str) -> Dict[int, str]:
+    """The net of each seed, as `lidarad scenarios show` prints it ("seed N: net PATH")."""
+    try:
+        r = subprocess.run([lidarad, "scenarios", "show", scenario, "--seeds", *map(str, seeds)],
+                           capture_output=True, text=True)
+    except OSError as e:
+        raise EndsError(f"{lidarad}: cannot run it ({e.strerror}); give --lidarad or --net") from None
+    if r.returncode != 0:
+        raise EndsError(f"{lidarad} scenarios show {scenario} failed: {r.stderr.strip()}")
+    nets = {int(m.group(1)): m.group(2) for m in re.finditer(r"seed (\d+): net (\S+)", r.stdout)}
+    missing = sorted(set(seeds) - set(nets))
+    if missing:
+        raise EndsError(f"{scenario}: lidarad scenarios show named no net for seed(s) {', '.join(map(str, missing))}")
+    return nets
+
+
+def episode_ends(episodes: Dict[int, dict], nets: Dict[int, str], bound: float) -> dict:
+    """The per-episode rows, the terminations by road, and the commands' shares of steps at bound."""
+    rows, by_road = [], Counter()
+    lanes_cache: Dict[str, tuple] = {}
+    for seed in sorted(episodes):
+        e = episodes[seed]
+        if seed not in nets:
+            raise EndsError(f"no net for seed {seed} (give --scenario or --net {seed}=NET.xml)")
+        if nets[seed] not in lanes_cache:
+            lanes_cache[nets[seed]] = read_lanes(nets[seed])
+        lanes, widths = lanes_cache[nets[seed]]
+        p = np.array([e["x"][-1], e["y"][-1]])
+        lane, dist = nearest_lane(p, lanes)
+        rows.append({"seed": seed, "end": e["end"], "rc": e["rc"], "lane": lane, "distance": dist,
+                     "speed_end": float(e["speed"][-1]), "speed_peak": float(e["speed"].max()),
+                     "ring": ring_side(p, lanes, widths) if RING.match(lane) else None})
+        by_road[(e["end"], road_of(lane))] += 1
+    acc = np.concatenate([e["acc"] for e in episodes.values()])
+    steer = np.concatenate([e["steer"] for e in episodes.values()])
+    at_bound = {"throttle": float((acc >= bound).mean()), "brake": float((acc <= -bound).mean()),
+                "steer": float((np.abs(steer) >= bound).mean())}
+    return {"rows": rows, "by_road": by_road, "at_bound": at_bound, "steps": int(acc.size)}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python3 -m analysis.episode_ends", description=__doc__.split("\n\n")[0])
+    ap.add_argument("trace", help="per-step trace CSV of lidarad eval --trace")
+    ap.add_argument("--scenario", help="scenario YAML of the trace (its nets come from lidarad scenarios show)")
+    ap.add_argument("--lidarad", default=str(Path(__file__).resolve().parents[1] / "build" / "apps" / "lidarad"),
+                    help="lidarad binary for --scenario (default: build/apps/lidarad)")
+    ap.add_argument("--net", action="append", default=[], metavar="SEED=NET.xml", help="the SUMO net of one seed")
+    ap.add_argument("--bound", type=float, default=0.979,
+                    help="a command at or beyond this magnitude counts as at its bound (default 0.979: eps 0.02)")
+    a = ap.parse_args(argv)
+    if not 0.0 < a.bound <= 1.0:
+        print("analysis.episode_ends: --bound must lie in (0, 1]", file=sys.stderr)
+        return 2
+    try:
+        episodes = read_trace(a.trace)
+        nets: Dict[int, str] = {}
+        for item in a.net:
+            seed, sep, path = item.partition("=")
+            if not sep or not seed.strip().isdigit():
+                raise EndsError(f"--net {item}: expected SEED=NET.xml")
+            nets[int(seed)] = path
+        if a.scenario:
+            wanted = sorted(set(episodes) - set(nets))
+            if wanted:
+                nets.update(nets_of_scenario(a.scenario, wanted, a.lidarad))
+        out = episode_ends(episodes, nets, a.bound)
+    except EndsError as err:
+        print(f"analysis.episode_ends: {err}", file=sys.stderr)
+        return 2
+    ring = any(r["ring"] for r in out["rows"])
+    print("| seed | end | RC % | nearest lane | distance m | speed at end km/h | peak km/h |" + (" ring |" if ring else ""))
+    print("|---:|---|---:|---|---:|---:|---:|" + ("---|" if ring else ""))
+    for r in out["rows"]:
+        print(f"| {r['seed']} | {r['end']} | {100 * r['rc']:.1f} | `{r['lane']}` | {r['distance']:.1f} | "
+              f"{r['speed_end']:.1f} | {r['speed_peak']:.1f} |" + (f" {r['ring'] or ''} |" if ring else ""))
+    print()
+    print("| end | road | episodes |")
+    print("|---|---|---:|")
+    for (end, road), n in sorted(out["by_road"].items(), key=lambda kv: (-kv[1], kv[0])):
+        print(f"| {end} | `{road}` | {n} |")
+    print()
+    b = out["at_bound"]
+    print(f"steps at the bound ({a.bound:g}) of {out['steps']}: throttle {100 * b['throttle']:.1f} %, "
+          f"brake {100 * b['brake']:.1f} %, steering {100 * b['steer']:.1f} %")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,135 @@
+"""Tests analysis/episode_ends.py: on a real roundabout net (the one `lidarad scenarios show` builds
+for an evaluation seed), hand-made episodes that end on a ring lane, at the ring's centre, beyond
+its outer lane and on the first block are matched to the right lane and ring side; the commands'
+time at their bound is counted exactly; bad traces and nets are refused with file:line."""
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+import numpy as np
+
+SOURCE_DIR = Path(os.environ.get("LIDARAD_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+sys.path.insert(0, str(SOURCE_DIR))
+LIDARAD_BIN = os.environ.get("LIDARAD_BIN", str(SOURCE_DIR / "build" / "apps" / "lidarad"))
+
+from analysis import episode_ends as ee  # noqa: E402
+
+HEADER = "seed,step,x_m,y_m,heading_rad,speed_kmh,acc,steer,reward,route_completion,lane,termination\n"
+
+
+def write_trace(path: Path, episodes):
+    """episodes: (seed, [(x, y, speed, acc, steer)], rc, termination) -> a trace of the eval format."""
+    lines = [HEADER]
+    for seed, steps, rc, end in episodes:
+        for k, (x, y, v, acc, steer) in enumerate(steps, 1):
+            last = k == len(steps)
+            lines.append(f"{seed},{k},{x},{y},0,{v},{acc},{steer},0,{rc if last else 0},0,{end if last else 'none'}\n")
+    path.write_text("".join(lines))
+
+
+class Pieces(unittest.TestCase):
+    def test_road_of_drops_the_lane_index(self):
+        self.assertEqual(ee.road_of(":O1_ring1_0_2"), ":O1_ring1_0")
+        self.assertEqual(ee.road_of("-O1_arm1_0"), "-O1_arm1")
+        self.assertEqual(ee.road_of("plain"), "plain")
+
+    def test_distance_to_a_polyline(self):
+        shape = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]])
+        self.assertAlmostEqual(ee.distance_to_polyline(np.array([5.0, 3.0]), shape), 3.0)
+        self.assertAlmostEqual(ee.distance_to_polyline(np.array([13.0, 5.0]), shape), 3.0)
+        self.assertAlmostEqual(ee.distance_to_polyline(np.array([-3.0, -4.0]), shape), 5.0)
+
+
+class BadInput(unittest.TestCase):
+    def run_main(self, text, *extra):
+        with tempfile.TemporaryDirectory() as d:
+            p = Path(d) / "trace.csv"
+            p.write_text(text)
+            r = subprocess.run([sys.executable, "-m", "analysis.episode_ends", str(p), *extra],
+                               cwd=SOURCE_DIR, capture_output=True, text=True)
+            return r.returncode, r.stderr
+
+    def test_bad_traces_nets_and_options_are_refused(self):
+        code, err = self.run_main("seed,step,x_m\n1,1,0\n")
+        self.assertEqual(code, 2)
+        self.assertIn("trace.csv:1: not a lidarad eval --trace file", err)
+        self.assertIn("termination", err)
+        code, err = self.run_main(HEADER + "1,1,0,0,0,x,0,0,0,0,0,none\n", "--net", "1=/nonexistent.net.xml")
+        self.assertEqual(code, 2)
+        self.assertIn("trace.csv:2: expected numbers", err)
+        good = HEADER + "1,1,0,0,0,10,0,0,0,0.5,0,out_of_road\n"
+        code, err = self.run_main(good, "--net", "1=/nonexistent.net.xml")
+        self.assertEqual(code, 2)
+        self.assertIn("/nonexistent.net.xml: no such net file", err)
+        code, err = self.run_main(good, "--net", "one=/x.net.xml")
+        self.assertEqual(code, 2)
+        self.assertIn("expected SEED=NET.xml", err)
+        code, err = self.run_main(good)
+        self.assertEqual(code, 2)
+        self.assertIn("no net for seed 1", err)
+        code, err = self.run_main(good, "--bound", "1.5")
+        self.assertEqual(code, 2)
+        self.assertIn("--bound must lie in (0, 1]", err)
+
+
+@unittest.skipUnless(Path(LIDARAD_BIN).is_file(), f"{LIDARAD_BIN} not built")
+class RoundaboutNet(unittest.TestCase):
+    def test_ends_are_matched_to_lanes_and_ring_sides(self):
+        env = dict(os.environ, SUMO_HOME=os.environ.get("SUMO_HOME", "/usr/share/sumo"))
+        scenario = str(SOURCE_DIR / "scenarios" / "roundabout.yaml")
+        nets = ee.nets_of_scenario(scenario, [10000], LIDARAD_BIN)
+        lanes, _ = ee.read_lanes(nets[10000])
+        ring = {lid: s for lid, s in lanes.items() if ee.RING.match(lid) and not lid.startswith(":")}
+        self.assertTrue(ring, "the roundabout net has no O<k>_ring lanes")
+        # the procedural ring is a circle around the mean of the ring lanes' points (to ~1 m)
+        centre = np.concatenate(list(ring.values())).mean(0)
+        radius = {lid: np.linalg.norm(s - centre, axis=1).mean() for lid, s in ring.items()}
+        outer = max(radius, key=radius.get)
+        on_ring = ring[outer][len(ring[outer]) // 2]  # a point of the outer ring lane
+        beyond = centre + (on_ring - centre) * (1.0 + 6.0 / np.linalg.norm(on_ring - centre))  # 6 m outside it
+        first = next(lid for lid in lanes if lid.startswith("I0_main"))
+        on_first = lanes[first][:2].mean(0)  # the middle of its first segment
+        ramp = [(0.0, 0.0, 10.0 + k, acc, steer)
+                for k, (acc, steer) in enumerate([(1.0, 0.0), (0.99, 0.5), (0.5, -1.0), (-1.0, 0.0)])]
+        episodes = [(1, ramp + [(*on_ring, 40.0, 0.0, 0.0)], 0.5, "crash_vehicle"),
+                    (2, ramp + [(*centre, 30.0, 0.0, 0.0)], 0.4, "out_of_road"),
+                    (3, ramp + [(*beyond, 70.0, 0.0, 0.0)], 0.45, "out_of_road"),
+                    (4, ramp + [(*on_first, 20.0, 0.0, 0.0)], 0.05, "out_of_road")]
+        with tempfile.TemporaryDirectory() as d:
+            trace = Path(d) / "trace.csv"
+            write_trace(trace, episodes)
+            out = ee.episode_ends(ee.read_trace(trace), {s: nets[10000] for s in (1, 2, 3, 4)}, 0.979)
+            rows = {r["seed"]: r for r in out["rows"]}
+            self.assertEqual(rows[1]["lane"], outer)
+            self.assertLess(rows[1]["distance"], 1e-6)
+            self.assertTrue(rows[1]["ring"].startswith("on, +"), rows[1]["ring"])  # the outer half
+            self.assertEqual(rows[1]["speed_end"], 40.0)
+            self.assertEqual(rows[1]["speed_peak"], 40.0)
+            self.assertTrue(rows[3]["ring"].startswith("outside, +"), rows[3]["ring"])
+            self.assertEqual(rows[3]["lane"], outer)
+            self.assertAlmostEqual(rows[3]["distance"], 6.0, delta=0.5)
+            self.assertEqual(rows[3]["speed_peak"], 70.0)
+            self.assertEqual(rows[4]["lane"], first)
+            self.assertIsNone(rows[4]["ring"])
+            self.assertRegex(rows[2]["lane"], ee.RING)  # the centre's nearest lane is a ring lane
+            self.assertTrue(rows[2]["ring"].startswith("inside, -"), rows[2]["ring"])
+            self.assertEqual(rows[2]["rc"], 0.4)
+            self.assertEqual(rows[2]["end"], "out_of_road")
+            # 20 steps: throttle >= 0.979 at 2 per episode (1.0, 0.99), brake at 1, |steer| at 1
+            self.assertEqual(out["steps"], 20)
+            self.assertAlmostEqual(out["at_bound"]["throttle"], 8 / 20)
+            self.assertAlmostEqual(out["at_bound"]["brake"], 4 / 20)
+            self.assertAlmostEqual(out["at_bound"]["steer"], 4 / 20)
+            self.assertEqual(sum(out["by_road"].values()), 4)
+            self.assertEqual(out["by_road"][("out_of_road", ee.road_of(first))], 1)
+            # the command line prints the same rows and the shares at the bound
+            r = subprocess.run([sys.executable, "-m", "analysis.episode_ends", str(trace),
+                                *[f"--net={s}={nets[10000]}" for s in (1, 2, 3, 4)]],
+                               cwd=SOURCE_DIR, capture_output=True, text=True, env=env)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn(f"| 1 | crash_vehicle | 50.0 | `{outer}` | 0.0 | 40.0 | 40.0 | {rows[1]['ring']} |", r.stdout)
+            self.assertIn(f"| 4 | out_of_road | 5.0 | `{first}` |", r.stdout)
+            self.assertIn("of 20: throttle 40.0 %, brake 20.0 %, steering 20.0 %", r.stdout)
