@@ -32,12 +32,14 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
-SUMO_TOOLS = "/usr/share/sumo/tools"  # sumolib (Debian's sumo-tools)
+from analysis.trace_figures import TraceError  # noqa: E402
+from analysis.trace_figures import net_lanes as read_lanes  # noqa: E402  (shapes and widths by lane id)
+
 REQUIRED = ("seed", "step", "x_m", "y_m", "speed_kmh", "acc", "steer", "route_completion", "termination")
 RING = re.compile(r"^:?O\d+_ring")
 
 
-class EndsError(ValueError):
+class EndsError(TraceError):
     """Bad input (the message names the file, and the line where there is one)."""
 
 
@@ -72,22 +74,6 @@ def read_trace(path) -> Dict[int, dict]:
         out[seed] = {"x": np.array(cols[1]), "y": np.array(cols[2]), "speed": np.array(cols[3]),
                      "acc": np.array(cols[4]), "steer": np.array(cols[5]), "rc": cols[6][-1], "end": cols[7][-1]}
     return out
-
-
-def read_lanes(net_path) -> (Dict[str, np.ndarray], Dict[str, float]):
-    """Every lane of a SUMO net (junction lanes included) by id: its shape, [N, 2] (m), and its width (m)."""
-    if SUMO_TOOLS not in sys.path:
-        sys.path.append(SUMO_TOOLS)
-    try:
-        import sumolib  # noqa: E402  (Debian's sumo-tools)
-    except ImportError:
-        raise EndsError(f"reading nets needs sumolib ({SUMO_TOOLS}, package sumo-tools)") from None
-    if not Path(net_path).is_file():
-        raise EndsError(f"{net_path}: no such net file")
-    net = sumolib.net.readNet(str(net_path), withInternal=True)
-    every = [lane for edge in net.getEdges(withInternal=True) for lane in edge.getLanes()]
-    return ({lane.getID(): np.array(lane.getShape()) for lane in every},
-            {lane.getID(): float(lane.getWidth()) for lane in every})
 
 
 def distance_to_polyline(p: np.ndarray, shape: np.ndarray) -> float:
@@ -199,7 +185,7 @@ def main(argv=None) -> int:
             if wanted:
                 nets.update(nets_of_scenario(a.scenario, wanted, a.lidarad))
         out = episode_ends(episodes, nets, a.bound)
-    except EndsError as err:
+    except TraceError as err:
         print(f"analysis.episode_ends: {err}", file=sys.stderr)
         return 2
     ring = any(r["ring"] for r in out["rows"])

@@ -146,20 +146,26 @@ def control_profiles(episodes, dest: Path) -> List[Path]:
     return save(fig, dest, "control_profiles")
 
 
-def lanes(net_path: Optional[str]):
-    """Every lane's shape of a SUMO net as [N, 2] arrays (m), read with sumolib."""
-    if not net_path:
-        return []
+def net_lanes(net_path) -> (Dict[str, np.ndarray], Dict[str, float]):
+    """Every lane of a SUMO net (junction lanes included) by id, read with sumolib: its shape as an
+    [N, 2] array (m) and its width (m)."""
     if SUMO_TOOLS not in sys.path:
         sys.path.append(SUMO_TOOLS)
     try:
         import sumolib  # noqa: E402  (Debian's sumo-tools)
     except ImportError:
-        raise TraceError(f"--net needs sumolib ({SUMO_TOOLS}, package sumo-tools)") from None
+        raise TraceError(f"reading a net needs sumolib ({SUMO_TOOLS}, package sumo-tools)") from None
     if not Path(net_path).is_file():
         raise TraceError(f"{net_path}: no such net file")
     net = sumolib.net.readNet(str(net_path), withInternal=True)
-    return [np.array(lane.getShape()) for edge in net.getEdges(withInternal=True) for lane in edge.getLanes()]
+    every = [lane for edge in net.getEdges(withInternal=True) for lane in edge.getLanes()]
+    return ({lane.getID(): np.array(lane.getShape()) for lane in every},
+            {lane.getID(): float(lane.getWidth()) for lane in every})
+
+
+def lanes(net_path: Optional[str]):
+    """Every lane's shape of a SUMO net as [N, 2] arrays (m); none without a net."""
+    return list(net_lanes(net_path)[0].values()) if net_path else []
 
 
 def read_traffic(path, seeds) -> Dict[tuple, np.ndarray]:
