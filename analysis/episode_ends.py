@@ -22,7 +22,6 @@ With --scenario the nets are the ones `lidarad scenarios show SCENARIO --seeds .
 built and cached on the way); --net gives them by hand.
 """
 import argparse
-import csv
 import re
 import subprocess
 import sys
@@ -32,7 +31,7 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
-from analysis.trace_figures import TraceError  # noqa: E402
+from analysis.trace_figures import TraceError, csv_rows  # noqa: E402
 from analysis.trace_figures import net_lanes as read_lanes  # noqa: E402  (shapes and widths by lane id)
 
 REQUIRED = ("seed", "step", "x_m", "y_m", "speed_kmh", "acc", "steer", "route_completion", "termination")
@@ -46,25 +45,15 @@ class EndsError(TraceError):
 def read_trace(path) -> Dict[int, dict]:
     """Per seed: the steps' x, y (m), speed (km/h), acc, steer as arrays in step order, and the last
     step's route completion (fraction) and termination."""
-    path = Path(path)
-    try:
-        f = path.open(newline="")
-    except OSError as e:
-        raise EndsError(f"{path}: cannot read the trace ({e.strerror})") from None
     rows: Dict[int, list] = {}
-    with f:
-        reader = csv.DictReader(f)
-        missing = [c for c in REQUIRED if c not in (reader.fieldnames or [])]
-        if missing:
-            raise EndsError(f"{path}:1: not a lidarad eval --trace file: no column(s) {', '.join(missing)}")
-        for row in reader:
-            try:
-                rows.setdefault(int(row["seed"]), []).append(
-                    (float(row["step"]), float(row["x_m"]), float(row["y_m"]), float(row["speed_kmh"]),
-                     float(row["acc"]), float(row["steer"]), float(row["route_completion"]), row["termination"]))
-            except (TypeError, ValueError):
-                raise EndsError(f"{path}:{reader.line_num}: expected numbers in "
-                                f"{', '.join(c for c in REQUIRED if c != 'termination')}") from None
+    for line, row in csv_rows(path, REQUIRED, "trace", "--trace"):
+        try:
+            rows.setdefault(int(row["seed"]), []).append(
+                (float(row["step"]), float(row["x_m"]), float(row["y_m"]), float(row["speed_kmh"]),
+                 float(row["acc"]), float(row["steer"]), float(row["route_completion"]), row["termination"]))
+        except (TypeError, ValueError):
+            raise EndsError(f"{path}:{line}: expected numbers in "
+                            f"{', '.join(c for c in REQUIRED if c != 'termination')}") from None
     if not rows:
         raise EndsError(f"{path}: the trace holds no steps")
     out = {}

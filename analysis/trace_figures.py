@@ -47,26 +47,33 @@ class TraceError(ValueError):
     """A trace file that is not what `lidarad eval --trace` writes (the message names file:line)."""
 
 
-def read_trace(path) -> Dict[int, Dict[str, np.ndarray]]:
-    """The trace's episodes by seed: each a dict of columns (step, x_m, y_m, speed_kmh, acc, steer,
-    ...) as float arrays in step order."""
+def csv_rows(path, required: Sequence[str], what: str, flag: str):
+    """Yields (line number, row dict) of a CSV file written by `lidarad eval FLAG`, after checking that
+    it opens and has the required columns; `what` names the file in the errors ("trace")."""
     path = Path(path)
     try:
         f = path.open(newline="")
     except OSError as e:
-        raise TraceError(f"{path}: cannot read the trace ({e.strerror})") from None
+        raise TraceError(f"{path}: cannot read the {what} ({e.strerror})") from None
     with f:
         reader = csv.DictReader(f)
-        missing = [c for c in REQUIRED if c not in (reader.fieldnames or [])]
+        missing = [c for c in required if c not in (reader.fieldnames or [])]
         if missing:
-            raise TraceError(f"{path}:1: not a lidarad eval --trace file: no column(s) {', '.join(missing)}")
-        rows: Dict[int, List[dict]] = {}
+            raise TraceError(f"{path}:1: not a lidarad eval {flag} file: no column(s) {', '.join(missing)}")
         for row in reader:
-            try:
-                seed = int(row["seed"])
-                rows.setdefault(seed, []).append({k: float(row[k]) for k in REQUIRED if k != "seed"})
-            except (TypeError, ValueError):
-                raise TraceError(f"{path}:{reader.line_num}: expected numbers in {', '.join(REQUIRED)}") from None
+            yield reader.line_num, row
+
+
+def read_trace(path) -> Dict[int, Dict[str, np.ndarray]]:
+    """The trace's episodes by seed: each a dict of columns (step, x_m, y_m, speed_kmh, acc, steer,
+    ...) as float arrays in step order."""
+    rows: Dict[int, List[dict]] = {}
+    for line, row in csv_rows(path, REQUIRED, "trace", "--trace"):
+        try:
+            seed = int(row["seed"])
+            rows.setdefault(seed, []).append({k: float(row[k]) for k in REQUIRED if k != "seed"})
+        except (TypeError, ValueError):
+            raise TraceError(f"{path}:{line}: expected numbers in {', '.join(REQUIRED)}") from None
     if not rows:
         raise TraceError(f"{path}: the trace holds no steps")
     out = {}
@@ -171,23 +178,13 @@ def lanes(net_path: Optional[str]):
 def read_traffic(path, seeds) -> Dict[tuple, np.ndarray]:
     """The background vehicles' paths of a `lidarad eval --trace-traffic` CSV, by (seed, vehicle):
     [N, 2] world positions (m) in step order, for the episodes in `seeds`."""
-    path = Path(path)
-    try:
-        f = path.open(newline="")
-    except OSError as e:
-        raise TraceError(f"{path}: cannot read the traffic trace ({e.strerror})") from None
     paths: Dict[tuple, list] = {}
-    with f:
-        reader = csv.DictReader(f)
-        missing = [c for c in ("seed", "step", "vehicle", "x_m", "y_m") if c not in (reader.fieldnames or [])]
-        if missing:
-            raise TraceError(f"{path}:1: not a lidarad eval --trace-traffic file: no column(s) {', '.join(missing)}")
-        for row in reader:
-            try:
-                key = (int(row["seed"]), int(row["vehicle"]))
-                paths.setdefault(key, []).append((int(row["step"]), float(row["x_m"]), float(row["y_m"])))
-            except (TypeError, ValueError):
-                raise TraceError(f"{path}:{reader.line_num}: expected numbers in seed, step, vehicle, x_m, y_m") from None
+    for line, row in csv_rows(path, ("seed", "step", "vehicle", "x_m", "y_m"), "traffic trace", "--trace-traffic"):
+        try:
+            key = (int(row["seed"]), int(row["vehicle"]))
+            paths.setdefault(key, []).append((int(row["step"]), float(row["x_m"]), float(row["y_m"])))
+        except (TypeError, ValueError):
+            raise TraceError(f"{path}:{line}: expected numbers in seed, step, vehicle, x_m, y_m") from None
     return {k: np.array([(x, y) for _, x, y in sorted(v)]) for k, v in paths.items() if k[0] in seeds}
 
 
