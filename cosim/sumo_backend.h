@@ -580,7 +580,7 @@ bool SumoBackend<Api>::move_ego(const Pose2& centre, double speed, double length
   } catch (const libsumo::FatalTraCIError& e) {
     fail("SUMO connection lost while moving the ego", e);
   } catch (const std::exception&) {
-    // not in the net this step (SUMO dropped it); the next placement re-inserts it
+    // SUMO dropped it between the arrival check of step() and now; the next placement re-inserts it
   }
   return false;
 }

@@ -152,7 +152,8 @@ class TrafficBackend {
   /// Places the ego (centre pose, m/s) for the next step, mapped onto its route. Re-inserts it
   /// first if SUMO dropped it. Returns false when the pose does not map onto the route: the
   /// stand-in then stays on its route for the step, moved by SUMO at `speed` (an exact placement
-  /// off the route made SUMO 1.15 abort; docs/learning-runs.md, session 14).
+  /// off the route made SUMO 1.15 abort; docs/learning-runs.md, session 14), and a stand-in that
+  /// SUMO dropped stays out of the net (not re-inserted at the route's start) until a pose maps.
   virtual bool move_ego(const Pose2& centre, double speed, double length) = 0;
   /// Takes the ego out of SUMO (until the next add_ego); for measuring SUMO without the ego.
   virtual void remove_ego() = 0;
