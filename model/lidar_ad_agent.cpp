@@ -25,11 +25,12 @@ wm::ComposedAction LatentTanhResidualActions::compose(const torch::Tensor& sampl
                                                       const torch::Tensor& prev_action) const {
   // Prop. 2's bound |du| <= delta (spec: "bounded residual head"): the sample of the head, mean in
   // (-1, 1) plus Gaussian noise, is clamped to [-1, 1] before it is scaled by delta, so the explored
-  // residual is bounded like the mode. The clamp passes its gradient through (as rawm_advance's
-  // clamp of u), so the pathwise actor gradient still reaches a sample outside the bound.
-  const auto bounded = sample + (sample.clamp(-1.0, 1.0) - sample).detach();
+  // residual is bounded like the mode. The clamp passes its gradient as rawm_advance's clamp of u
+  // does (options_.clamp_gradient), so the pathwise actor gradient still reaches a sample outside
+  // the bound.
+  const auto bounded = rawm_clamp(sample, -1.0, 1.0, options_.clamp_gradient);
   const auto du = options_.max_residual * bounded;
-  const auto step = rawm_advance(context(prev_action), du, options_.eps);
+  const auto step = rawm_advance(context(prev_action), du, options_.eps, options_.clamp_gradient);
   return {step.a, du};
 }
 

@@ -13,7 +13,43 @@ void check_eps(double eps) {
   }
 }
 
+// clamp(x, lo, hi) whose backward passes the gradient inside [lo, hi] (open) and, outside or on the
+// bound, only where gradient descent (x -= lr * g) moves x back inside: g > 0 at the upper bound,
+// g < 0 at the lower one. Written as an autograd function because the mask depends on the incoming
+// gradient's sign, which no composition of forward ops can see.
+struct InwardClamp : public torch::autograd::Function<InwardClamp> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x, double lo, double hi) {
+    ctx->save_for_backward({x});
+    ctx->saved_data["lo"] = lo;
+    ctx->saved_data["hi"] = hi;
+    return x.clamp(lo, hi);
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const auto x = ctx->get_saved_variables()[0];
+    const double lo = ctx->saved_data["lo"].toDouble();
+    const double hi = ctx->saved_data["hi"].toDouble();
+    const auto& g = grads[0];
+    const auto pass = (x.gt(lo) & x.lt(hi)) | (x.ge(hi) & g.gt(0)) | (x.le(lo) & g.lt(0));
+    return {g * pass.to(g.scalar_type()), torch::Tensor(), torch::Tensor()};
+  }
+};
+
 }  // namespace
+
+std::string to_string(ClampGradient g) { return g == ClampGradient::kInward ? "inward" : "straight"; }
+
+ClampGradient clamp_gradient_from_string(const std::string& s) {
+  if (s == "straight") return ClampGradient::kStraight;
+  if (s == "inward") return ClampGradient::kInward;
+  throw std::invalid_argument("clamp_gradient: expected 'straight' or 'inward', got '" + s + "'");
+}
+
+torch::Tensor rawm_clamp(const torch::Tensor& x, double lo, double hi, ClampGradient mode) {
+  if (mode == ClampGradient::kInward) return InwardClamp::apply(x, lo, hi);
+  return x + (x.clamp(lo, hi) - x).detach();
+}
 
 void RawmOptions::validate() const {
   check_eps(eps);
@@ -47,16 +83,15 @@ torch::Tensor rawm_derived_residual(const torch::Tensor& a, const torch::Tensor&
   return rawm_inverse_action(a, eps) - rawm_inverse_action(a_prev, eps);
 }
 
-RawmStep rawm_advance(const torch::Tensor& u_prev, const torch::Tensor& du, double eps) {
+RawmStep rawm_advance(const torch::Tensor& u_prev, const torch::Tensor& du, double eps, ClampGradient clamp) {
   check_eps(eps);
   const double bound = std::atanh(1.0 - eps);
   RawmStep step;
-  // the clamp passes its gradient straight through: a plain clamp has zero gradient for every
-  // residual that points past the bound, so an actor whose u sits at the bound (measured: full
-  // brake at -(1 - eps) for whole episodes, docs/learning-runs.md) never learns to leave it through
-  // the pathwise objective. The value is the clamped one either way.
-  const auto raw = u_prev + du;
-  step.u = raw + (raw.clamp(-bound, bound) - raw).detach();
+  // the clamp passes its gradient (straight through, or only inward): a plain clamp has zero
+  // gradient for every residual that points past the bound, so an actor whose u sits at the bound
+  // (measured: full brake at -(1 - eps) for whole episodes, docs/learning-runs.md) never learns to
+  // leave it through the pathwise objective. The value is the clamped one either way.
+  step.u = rawm_clamp(u_prev + du, -bound, bound, clamp);
   step.a = torch::tanh(step.u);
   return step;
 }

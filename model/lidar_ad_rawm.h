@@ -9,12 +9,34 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include <torch/torch.h>
 
 #include "model/wm_nn.h"
 
 namespace lidarad::model {
+
+/// How RAWM's two clamps (u_{t-1} + du to the latent domain in rawm_advance, the explored sample to
+/// [-1, 1] in the bounded residual head) pass their gradient. A plain clamp passes none outside the
+/// bound, which makes the bound absorbing for the pathwise actor gradient (session 8,
+/// docs/learning-runs.md).
+enum class ClampGradient {
+  kStraight,  ///< straight through everywhere, also where the gradient pushes further out. An actor
+              ///< at the bound whose return asks for more keeps pushing its head's mean outward
+              ///< while the clamp discards the push (wind-up, session 15)
+  kInward,    ///< straight through inside the bound; outside it (or on it) only where a descent
+              ///< step moves the input back inside (anti-windup)
+};
+
+std::string to_string(ClampGradient g);
+/// Parses the names to_string writes ('straight', 'inward'); throws std::invalid_argument otherwise.
+ClampGradient clamp_gradient_from_string(const std::string& s);
+/// The same for the option reader (core/options_yaml.h).
+inline void option_from_string(const std::string& s, ClampGradient* out) { *out = clamp_gradient_from_string(s); }
+
+/// clamp(x, lo, hi) elementwise, with its gradient passed as `mode` says. Shapes as x.
+torch::Tensor rawm_clamp(const torch::Tensor& x, double lo, double hi, ClampGradient mode);
 
 /// Constants of RAWM. Defaults: spec/lidar-ad-method.md (eps 1e-4, max_residual 1); E_act's size is
 /// this project's choice ("a small MLP").
@@ -23,6 +45,7 @@ struct RawmOptions {
   double max_residual = 1.0;    ///< du = max_residual * x, x the bounded-normal policy sample
   int act_embed_units = 64;     ///< width (and output size) of E_act
   int act_embed_layers = 1;     ///< [Linear, RMSNorm, SiLU] layers of E_act (>= 1)
+  ClampGradient clamp_gradient = ClampGradient::kStraight;  ///< gradient of the clamps of u and the sample
 
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
@@ -34,6 +57,7 @@ struct RawmOptions {
     v("max_residual", o.max_residual);
     v("act_embed_units", o.act_embed_units);
     v("act_embed_layers", o.act_embed_layers);
+    v("clamp_gradient", o.clamp_gradient);
   }
 };
 
@@ -73,8 +97,10 @@ struct RawmStep {
 };
 
 /// u_t and a_t from u_{t-1} and du_t. u_t is clamped to the valid latent domain so that carrying u
-/// through imagination gives the same value as re-deriving it from the executed action (eq. 21).
-RawmStep rawm_advance(const torch::Tensor& u_prev, const torch::Tensor& du, double eps = 1e-4);
+/// through imagination gives the same value as re-deriving it from the executed action (eq. 21);
+/// `clamp` sets how that clamp passes its gradient.
+RawmStep rawm_advance(const torch::Tensor& u_prev, const torch::Tensor& du, double eps = 1e-4,
+                      ClampGradient clamp = ClampGradient::kStraight);
 
 /// The residual policy's distribution: du = scale * x, x ~ Normal(mean, std) per action component.
 struct ResidualPolicy {

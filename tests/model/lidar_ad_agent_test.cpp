@@ -144,6 +144,25 @@ TEST(LidarAdAgent, ExploredResidualIsBoundedByDelta) {
   EXPECT_TRUE(torch::allclose(x.grad(), torch::full_like(x, 0.25)));
 }
 
+// the explored sample's clamp follows rawm.clamp_gradient: inward, a sample past +1 gets no gradient
+// that would push it further out
+TEST(LidarAdAgent, ExploredResidualClampFollowsTheClampGradientOption) {
+  RawmOptions o;
+  o.max_residual = 0.25;
+  o.clamp_gradient = ClampGradient::kInward;
+  const LatentTanhResidualActions residual(o);
+  const auto prev = torch::tensor({{0.1f, -0.2f, 0.0f}});
+  auto x = torch::tensor({{3.0f, -2.5f, 0.4f}}).requires_grad_(true);
+  const auto c = residual.compose(x, prev);
+  EXPECT_NEAR(c.residual[0][0].item<float>(), 0.25f, 1e-6);
+  // loss -sum(du): descent raises every du; that is outward only for the sample past +1 (blocked),
+  // inward for the one past -1 and free for the one inside
+  (-c.residual.sum()).backward();
+  EXPECT_EQ(x.grad()[0][0].item<float>(), 0.0f);
+  EXPECT_NEAR(x.grad()[0][1].item<float>(), -0.25f, 1e-6);
+  EXPECT_NEAR(x.grad()[0][2].item<float>(), -0.25f, 1e-6);
+}
+
 // held random exploration with residual actions: each held target is reached in steps of
 // |du| <= delta (at most ceil(atanh(1 - eps) / delta) = 10 steps here) and then held, instead of a
 // held residual that ramps u into saturation

@@ -81,6 +81,47 @@ TEST(LidarAdRawm, AdvanceClampsUButKeepsItsGradientAtTheBound) {
   EXPECT_TRUE(torch::allclose(du.grad(), torch::ones_like(du)));
 }
 
+// anti-windup: the inward clamp passes the gradient inside the bound and, at or past it, only where a
+// descent step (x -= lr * g) moves x back inside; the straight clamp passes it everywhere
+TEST(LidarAdRawm, InwardClampPassesOnlyTheGradientThatPointsBackInside) {
+  const auto x0 = torch::tensor({-2.0, -1.0, 0.3, 1.0, 2.0, 2.0, -2.0}, torch::kDouble);
+  // dL/dy: at the upper bound g > 0 (descent lowers x, inward), g < 0 (outward); the lower bound mirrored
+  const auto g = torch::tensor({1.0, 1.0, -1.0, -1.0, -1.0, 1.0, -1.0}, torch::kDouble);
+  auto x = x0.clone().requires_grad_(true);
+  const auto y = rawm_clamp(x, -1.0, 1.0, ClampGradient::kInward);
+  EXPECT_TRUE(torch::equal(y, x0.clamp(-1.0, 1.0)));
+  y.backward(g);
+  // -2 with g = 1: descent lowers it further (out): blocked; -1 on the bound, g = 1: out, blocked;
+  // 0.3 inside: passed; 1 on the bound, g = -1: out, blocked; 2, g = -1: out; 2, g = 1: in; -2, g = -1: in
+  EXPECT_TRUE(torch::equal(x.grad(), torch::tensor({0.0, 0.0, -1.0, 0.0, 0.0, 1.0, -1.0}, torch::kDouble)));
+  auto xs = x0.clone().requires_grad_(true);
+  rawm_clamp(xs, -1.0, 1.0, ClampGradient::kStraight).backward(g);
+  EXPECT_TRUE(torch::equal(xs.grad(), g));
+}
+
+// with u at the throttle's bound, a return that asks for more throttle no longer reaches du
+// (the wind-up of session 15), one that asks for less still does
+TEST(LidarAdRawm, AdvanceWithInwardClampStopsWindUpAtTheBound) {
+  const double eps = 0.02, bound = std::atanh(1.0 - eps);
+  const auto u_prev = torch::tensor({bound, bound, 0.0}, torch::kDouble);
+  auto du = torch::tensor({0.25, 0.25, 0.25}, torch::kDouble).requires_grad_(true);
+  const auto step = rawm_advance(u_prev, du, eps, ClampGradient::kInward);
+  EXPECT_NEAR(step.u[0].item<double>(), bound, 1e-12);
+  // loss -a0 (more throttle wanted) + a1 (less wanted) - a2 (inside: passed)
+  (-step.a[0] + step.a[1] - step.a[2]).backward();
+  const double slope_at_bound = 1.0 - std::pow(1.0 - eps, 2), slope_inside = 1.0 - std::pow(std::tanh(0.25), 2);
+  EXPECT_EQ(du.grad()[0].item<double>(), 0.0);
+  EXPECT_NEAR(du.grad()[1].item<double>(), slope_at_bound, 1e-9);
+  EXPECT_NEAR(du.grad()[2].item<double>(), -slope_inside, 1e-9);
+}
+
+TEST(LidarAdRawm, ClampGradientNamesRoundTrip) {
+  for (const auto g : {ClampGradient::kStraight, ClampGradient::kInward}) {
+    EXPECT_EQ(clamp_gradient_from_string(to_string(g)), g);
+  }
+  EXPECT_THROW(clamp_gradient_from_string("clip"), std::invalid_argument);
+}
+
 TEST(LidarAdRawm, ResidualActorHeadIsBoundedNormal) {
   torch::manual_seed(0);
   RawmOptions o;
