@@ -117,6 +117,9 @@ wm::WorldModelHooks lidar_ad_hooks(const std::string& method, const LidarAdOptio
   wm::WorldModelHooks hooks;
   hooks.name = m.name;
   hooks.options_yaml = lidar_ad_options_to_yaml_string(options);
+  hooks.canonical_options_yaml = [](const std::string& text) {
+    return lidar_ad_options_to_yaml_string(lidar_ad_options_from_yaml_string(text));
+  };
   if (c.representation == RepresentationKind::kDlir) {
     const auto dlir = options.dlir;
     const auto risk = options.risk;

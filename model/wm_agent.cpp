@@ -702,7 +702,8 @@ struct CheckpointConfig {
   bool operator==(const CheckpointConfig& o) const { return options == o.options && name == o.name && hooks == o.hooks; }
 };
 
-CheckpointConfig parse_checkpoint_config(const std::string& text) {
+CheckpointConfig parse_checkpoint_config(const std::string& text,
+                                         const std::function<std::string(const std::string&)>& canonical_hooks) {
   const YAML::Node all = YAML::Load(text);
   const auto keys = option_keys<WorldModelOptions>();
   YAML::Node wm(YAML::NodeType::Map), hooks(YAML::NodeType::Map);
@@ -720,6 +721,7 @@ CheckpointConfig parse_checkpoint_config(const std::string& text) {
   }
   c.options = WorldModelOptions::from_yaml(wm).to_yaml();
   c.hooks = YAML::Dump(hooks);
+  if (canonical_hooks && hooks.size() > 0) c.hooks = canonical_hooks(c.hooks);
   return c;
 }
 
@@ -772,7 +774,8 @@ void WorldModelAgent::load(const std::string& dir) {
     const std::string cfg(reinterpret_cast<const char*>(cfg_t.data_ptr()), static_cast<size_t>(cfg_t.numel()));
     bool same = false;
     try {
-      same = parse_checkpoint_config(cfg) == parse_checkpoint_config(checkpoint_config());
+      const auto& canon = hooks_.canonical_options_yaml;
+      same = parse_checkpoint_config(cfg, canon) == parse_checkpoint_config(checkpoint_config(), canon);
     } catch (const std::exception&) {
       same = false;  // a stored config this binary cannot read is not this agent's
     }

@@ -153,8 +153,12 @@ struct WorldModelHooks {
   std::function<std::shared_ptr<TransitionInputModule>(const HookContext&)> make_transition_input;
   std::vector<std::function<std::shared_ptr<WorldModelLossModule>(const HookContext&)>> make_extra_losses;
   /// The hooks' own options as YAML text (LIDARAD: its LidarAdOptions). Saved in every checkpoint
-  /// next to the WorldModelOptions, and load() refuses a checkpoint whose text differs.
+  /// next to the WorldModelOptions, and load() refuses a checkpoint whose options differ.
   std::string options_yaml;
+  /// Reads hook options YAML and writes it again in canonical form (every key, defaults filled in),
+  /// so that a checkpoint written before a hook option existed compares equal when the option is at
+  /// its default. Empty: the texts are compared as YAML.
+  std::function<std::string(const std::string&)> canonical_options_yaml;
 };
 
 }  // namespace lidarad::model::wm

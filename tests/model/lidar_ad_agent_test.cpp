@@ -249,6 +249,32 @@ TEST(LidarAdAgent, CheckpointRecordsLidarAdOptions) {
   std::filesystem::remove_all(dir);
 }
 
+// a checkpoint written before a hook option existed (its options text lacks the key) loads into an
+// agent whose option is at the default, and is refused where the option differs
+TEST(LidarAdAgent, CheckpointWithoutANewerHookOptionLoadsAtItsDefault) {
+  const std::string dir = ::testing::TempDir() + "/lidar_ad_ckpt_older_options";
+  std::filesystem::remove_all(dir);
+  auto wm = tiny_wm_options();
+  wm.method = "r2dreamer";
+  auto hooks = lidar_ad_hooks("lidar-ad", tiny_options());
+  auto& text = hooks.options_yaml;
+  const auto at = text.find("clamp_gradient: straight\n");
+  ASSERT_NE(at, std::string::npos) << text;
+  const auto line = text.rfind('\n', at) + 1;
+  text.erase(line, text.find('\n', at) + 1 - line);
+  ASSERT_EQ(text.find("clamp_gradient"), std::string::npos);
+  wm::WorldModelAgent older(tiny_spec(), wm, std::move(hooks));
+  drive(&older, 30, 30, 6);
+  older.save(dir);
+  auto current = make_lidar_ad_agent("lidar-ad", tiny_spec(), tiny_wm_options(), tiny_options());
+  EXPECT_NO_THROW(current->load(dir));
+  auto inward_options = tiny_options();
+  inward_options.rawm.clamp_gradient = ClampGradient::kInward;
+  auto inward = make_lidar_ad_agent("lidar-ad", tiny_spec(), tiny_wm_options(), inward_options);
+  EXPECT_THROW(inward->load(dir), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(LidarAdAgent, UnknownMethodThrows) {
   EXPECT_THROW(make_lidar_ad_agent("lidar-ad-xl", tiny_spec(), tiny_wm_options()), std::invalid_argument);
   EXPECT_THROW(lidar_ad_hooks("dreamerv3", LidarAdOptions{}), std::invalid_argument);
