@@ -30,7 +30,9 @@ wm::ComposedAction LatentTanhResidualActions::compose(const torch::Tensor& sampl
   // the bound.
   const auto bounded = rawm_clamp(sample, -1.0, 1.0, options_.clamp_gradient);
   const auto du = options_.max_residual * bounded;
-  const auto step = rawm_advance(context(prev_action), du, options_.eps, options_.clamp_gradient);
+  const auto u_prev = context(prev_action);
+  const auto step = rawm_advance(u_prev, du, options_.eps, options_.clamp_gradient);
+  if (options_.transition_residual == TransitionResidual::kApplied) return {step.a, step.u - u_prev};
   return {step.a, du};
 }
 

@@ -46,6 +46,14 @@ ClampGradient clamp_gradient_from_string(const std::string& s) {
   throw std::invalid_argument("clamp_gradient: expected 'straight' or 'inward', got '" + s + "'");
 }
 
+std::string to_string(TransitionResidual r) { return r == TransitionResidual::kApplied ? "applied" : "sampled"; }
+
+TransitionResidual transition_residual_from_string(const std::string& s) {
+  if (s == "sampled") return TransitionResidual::kSampled;
+  if (s == "applied") return TransitionResidual::kApplied;
+  throw std::invalid_argument("transition_residual: expected 'sampled' or 'applied', got '" + s + "'");
+}
+
 torch::Tensor rawm_clamp(const torch::Tensor& x, double lo, double hi, ClampGradient mode) {
   if (mode == ClampGradient::kInward) return InwardClamp::apply(x, lo, hi);
   return x + (x.clamp(lo, hi) - x).detach();

@@ -35,6 +35,21 @@ ClampGradient clamp_gradient_from_string(const std::string& s);
 /// The same for the option reader (core/options_yaml.h).
 inline void option_from_string(const std::string& s, ClampGradient* out) { *out = clamp_gradient_from_string(s); }
 
+/// Which residual RAWM hands on as du_t: to E_act([a_t; du_t]), to replay and so to ARC-CL.
+enum class TransitionResidual {
+  kSampled,  ///< the head's bounded residual as sampled (spec: "du_t as produced by the behaviour
+             ///< actor"); at the bound of u it can be +delta while a_t does not move
+  kApplied,  ///< the increment u_t - u_{t-1} that the clamp of u let through (= the sampled du
+             ///< inside the bound, 0 for a residual that pushes further out at the bound)
+};
+
+std::string to_string(TransitionResidual r);
+/// Parses 'sampled' or 'applied'; throws std::invalid_argument otherwise.
+TransitionResidual transition_residual_from_string(const std::string& s);
+inline void option_from_string(const std::string& s, TransitionResidual* out) {
+  *out = transition_residual_from_string(s);
+}
+
 /// clamp(x, lo, hi) elementwise, with its gradient passed as `mode` says. Shapes as x.
 torch::Tensor rawm_clamp(const torch::Tensor& x, double lo, double hi, ClampGradient mode);
 
@@ -46,6 +61,7 @@ struct RawmOptions {
   int act_embed_units = 64;     ///< width (and output size) of E_act
   int act_embed_layers = 1;     ///< [Linear, RMSNorm, SiLU] layers of E_act (>= 1)
   ClampGradient clamp_gradient = ClampGradient::kStraight;  ///< gradient of the clamps of u and the sample
+  TransitionResidual transition_residual = TransitionResidual::kSampled;  ///< the du of E_act and replay
 
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
@@ -58,6 +74,7 @@ struct RawmOptions {
     v("act_embed_units", o.act_embed_units);
     v("act_embed_layers", o.act_embed_layers);
     v("clamp_gradient", o.clamp_gradient);
+    v("transition_residual", o.transition_residual);
   }
 };
 

@@ -163,6 +163,33 @@ TEST(LidarAdAgent, ExploredResidualClampFollowsTheClampGradientOption) {
   EXPECT_NEAR(x.grad()[0][2].item<float>(), -0.25f, 1e-6);
 }
 
+// transition_residual: applied hands on the increment of u that the clamp let through: at the
+// throttle's bound an outward residual becomes 0 (sampled keeps it), inside the bound they agree
+TEST(LidarAdAgent, AppliedTransitionResidualIsTheIncrementOfU) {
+  RawmOptions o;
+  o.max_residual = 0.5;
+  o.eps = 0.02;
+  o.clamp_gradient = ClampGradient::kInward;
+  const auto at_bound = static_cast<float>(1.0 - o.eps);
+  const auto prev = torch::tensor({{at_bound, 0.2f}});
+  const auto x = torch::tensor({{0.9f, -0.4f}});
+  const LatentTanhResidualActions sampled(o);
+  EXPECT_NEAR(sampled.compose(x, prev).residual[0][0].item<float>(), 0.45f, 1e-6);
+  o.transition_residual = TransitionResidual::kApplied;
+  const LatentTanhResidualActions applied(o);
+  auto xg = x.clone().requires_grad_(true);
+  const auto c = applied.compose(xg, prev);
+  EXPECT_NEAR(c.residual[0][0].item<float>(), 0.0f, 1e-5);
+  EXPECT_NEAR(c.residual[0][1].item<float>(), -0.2f, 1e-6);
+  EXPECT_TRUE(torch::allclose(c.action, sampled.compose(x, prev).action));
+  // more residual wanted everywhere: blocked at the bound, passed (x 0.5) inside
+  (-c.residual.sum()).backward();
+  EXPECT_EQ(xg.grad()[0][0].item<float>(), 0.0f);
+  EXPECT_NEAR(xg.grad()[0][1].item<float>(), -0.5f, 1e-6);
+  EXPECT_EQ(transition_residual_from_string(to_string(TransitionResidual::kApplied)), TransitionResidual::kApplied);
+  EXPECT_THROW(transition_residual_from_string("effective"), std::invalid_argument);
+}
+
 // held random exploration with residual actions: each held target is reached in steps of
 // |du| <= delta (at most ceil(atanh(1 - eps) / delta) = 10 steps here) and then held, instead of a
 // held residual that ramps u into saturation
