@@ -31,7 +31,8 @@ struct InwardClamp : public torch::autograd::Function<InwardClamp> {
     const double lo = ctx->saved_data["lo"].toDouble();
     const double hi = ctx->saved_data["hi"].toDouble();
     const auto& g = grads[0];
-    const auto pass = (x.gt(lo) & x.lt(hi)) | (x.ge(hi) & g.gt(0)) | (x.le(lo) & g.lt(0));
+    // below the upper bound, or descent lowers x; above the lower bound, or descent raises x
+    const auto pass = (x.lt(hi) | g.gt(0)) & (x.gt(lo) | g.lt(0));
     return {g * pass.to(g.scalar_type()), torch::Tensor(), torch::Tensor()};
   }
 };
