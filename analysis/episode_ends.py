@@ -3,7 +3,7 @@
 
     /usr/bin/python3 -m analysis.episode_ends TRACE.csv --scenario SCENARIO.yaml [--lidarad BIN]
     /usr/bin/python3 -m analysis.episode_ends TRACE.csv --net SEED=NET.xml [--net SEED=NET.xml ...]
-                     [--bound 0.98]
+                     [--bound 0.98] [--max-residual 0.5]
 
 prints, as Markdown:
   - one row per episode: its termination, route completion (%), the SUMO lane its last pose lies
@@ -17,6 +17,11 @@ prints, as Markdown:
     <= -BOUND and |steer| >= BOUND. LIDAR-AD's actions are bounded by |a| <= 1 - eps (eps of
     `lidar_ad.rawm`), so BOUND = 1 - eps - 0.001 counts the steps at its bound; the default 0.979
     is that of eps 0.02 and also counts DreamerV3's and SAC's saturated commands (|a| <= 1).
+  - the share of steps that brake (acc < 0) and the median speed over all steps (km/h);
+  - with --max-residual DELTA (LIDAR-AD's `rawm.max_residual`) and a trace whose du columns are
+    not all 0: the share of all steps with du_acc >= 0.98 DELTA (the throttle residual pinned at
+    its bound) and, of the steps with the throttle at its bound, the share with du_acc >= 0.9 DELTA
+    (the head still pushing outwards where the clamp lets nothing through: wind-up).
 
 With --scenario the nets are the ones `lidarad scenarios show SCENARIO --seeds ...` names (they are
 built and cached on the way); --net gives them by hand.
@@ -43,17 +48,19 @@ class EndsError(TraceError):
 
 
 def read_trace(path) -> Dict[int, dict]:
-    """Per seed: the steps' x, y (m), speed (km/h), acc, steer as arrays in step order, and the last
-    step's route completion (fraction) and termination."""
+    """Per seed: the steps' x, y (m), speed (km/h), acc, steer and du_acc (0 where the trace has no
+    du columns) as arrays in step order, and the last step's route completion (fraction) and
+    termination."""
     rows: Dict[int, list] = {}
     for line, row in csv_rows(path, REQUIRED, "trace", "--trace"):
         try:
             rows.setdefault(int(row["seed"]), []).append(
                 (float(row["step"]), float(row["x_m"]), float(row["y_m"]), float(row["speed_kmh"]),
-                 float(row["acc"]), float(row["steer"]), float(row["route_completion"]), row["termination"]))
+                 float(row["acc"]), float(row["steer"]), float(row["route_completion"]), row["termination"],
+                 float(row["du_acc"]) if row.get("du_acc") not in (None, "") else 0.0))
         except (TypeError, ValueError):
             raise EndsError(f"{path}:{line}: expected numbers in "
-                            f"{', '.join(c for c in REQUIRED if c != 'termination')}") from None
+                            f"{', '.join(c for c in REQUIRED if c != 'termination')} and du_acc") from None
     if not rows:
         raise EndsError(f"{path}: the trace holds no steps")
     out = {}
@@ -61,7 +68,8 @@ def read_trace(path) -> Dict[int, dict]:
         steps.sort(key=lambda r: r[0])
         cols = list(zip(*steps))
         out[seed] = {"x": np.array(cols[1]), "y": np.array(cols[2]), "speed": np.array(cols[3]),
-                     "acc": np.array(cols[4]), "steer": np.array(cols[5]), "rc": cols[6][-1], "end": cols[7][-1]}
+                     "acc": np.array(cols[4]), "steer": np.array(cols[5]), "rc": cols[6][-1], "end": cols[7][-1],
+                     "du_acc": np.array(cols[8])}
     return out
 
 
@@ -124,8 +132,11 @@ def nets_of_scenario(scenario: str, seeds: List[int], lidarad: str) -> Dict[int,
     return nets
 
 
-def episode_ends(episodes: Dict[int, dict], nets: Dict[int, str], bound: float) -> dict:
-    """The per-episode rows, the terminations by road, and the commands' shares of steps at bound."""
+def episode_ends(episodes: Dict[int, dict], nets: Dict[int, str], bound: float,
+                 max_residual: Optional[float] = None) -> dict:
+    """The per-episode rows, the terminations by road, the commands' shares of steps at bound, the
+    braking share and median speed, and (with max_residual, the bound delta of LIDAR-AD's du, when
+    the trace's du_acc is not all 0) the residual's shares at its bound ("residual", else None)."""
     rows, by_road = [], Counter()
     lanes_cache: Dict[str, tuple] = {}
     for seed in sorted(episodes):
@@ -143,9 +154,19 @@ def episode_ends(episodes: Dict[int, dict], nets: Dict[int, str], bound: float) 
         by_road[(e["end"], road_of(lane))] += 1
     acc = np.concatenate([e["acc"] for e in episodes.values()])
     steer = np.concatenate([e["steer"] for e in episodes.values()])
-    at_bound = {"throttle": float((acc >= bound).mean()), "brake": float((acc <= -bound).mean()),
+    speed = np.concatenate([e["speed"] for e in episodes.values()])
+    du_acc = np.concatenate([e["du_acc"] for e in episodes.values()])
+    throttle_at_bound = acc >= bound
+    at_bound = {"throttle": float(throttle_at_bound.mean()), "brake": float((acc <= -bound).mean()),
                 "steer": float((np.abs(steer) >= bound).mean())}
-    return {"rows": rows, "by_road": by_road, "at_bound": at_bound, "steps": int(acc.size)}
+    residual = None
+    if max_residual is not None and np.any(du_acc != 0.0):
+        pushing = du_acc >= 0.9 * max_residual
+        residual = {"pinned": float((du_acc >= 0.98 * max_residual).mean()),
+                    "pushing_at_throttle_bound": float(pushing[throttle_at_bound].mean())
+                    if throttle_at_bound.any() else None}
+    return {"rows": rows, "by_road": by_road, "at_bound": at_bound, "steps": int(acc.size),
+            "braking": float((acc < 0.0).mean()), "median_speed": float(np.median(speed)), "residual": residual}
 
 
 def main(argv=None) -> int:
@@ -157,9 +178,14 @@ def main(argv=None) -> int:
     ap.add_argument("--net", action="append", default=[], metavar="SEED=NET.xml", help="the SUMO net of one seed")
     ap.add_argument("--bound", type=float, default=0.979,
                     help="a command at or beyond this magnitude counts as at its bound (default 0.979: eps 0.02)")
+    ap.add_argument("--max-residual", type=float, metavar="DELTA",
+                    help="LIDAR-AD's rawm.max_residual: print the throttle residual's shares at its bound")
     a = ap.parse_args(argv)
     if not 0.0 < a.bound <= 1.0:
         print("analysis.episode_ends: --bound must lie in (0, 1]", file=sys.stderr)
+        return 2
+    if a.max_residual is not None and not a.max_residual > 0.0:
+        print("analysis.episode_ends: --max-residual must be > 0", file=sys.stderr)
         return 2
     try:
         episodes = read_trace(a.trace)
@@ -173,7 +199,7 @@ def main(argv=None) -> int:
             wanted = sorted(set(episodes) - set(nets))
             if wanted:
                 nets.update(nets_of_scenario(a.scenario, wanted, a.lidarad))
-        out = episode_ends(episodes, nets, a.bound)
+        out = episode_ends(episodes, nets, a.bound, a.max_residual)
     except TraceError as err:
         print(f"analysis.episode_ends: {err}", file=sys.stderr)
         return 2
@@ -192,6 +218,15 @@ def main(argv=None) -> int:
     b = out["at_bound"]
     print(f"steps at the bound ({a.bound:g}) of {out['steps']}: throttle {100 * b['throttle']:.1f} %, "
           f"brake {100 * b['brake']:.1f} %, steering {100 * b['steer']:.1f} %")
+    print(f"braking (acc < 0) on {100 * out['braking']:.1f} % of the steps; median speed {out['median_speed']:.1f} km/h")
+    res = out["residual"]
+    if res is not None:
+        share = res["pushing_at_throttle_bound"]
+        print(f"throttle residual (delta {a.max_residual:g}): du_acc >= {0.98 * a.max_residual:g} on "
+              f"{100 * res['pinned']:.1f} % of the steps; of the steps with the throttle at its bound, "
+              + (f"du_acc >= {0.9 * a.max_residual:g} on {100 * share:.1f} %" if share is not None else "none"))
+    elif a.max_residual is not None:
+        print("throttle residual: the trace's du_acc is 0 throughout (no du columns, or not a LIDAR-AD policy)")
     return 0
 
 

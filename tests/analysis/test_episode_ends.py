@@ -1,7 +1,8 @@
 """Tests analysis/episode_ends.py: on a real roundabout net (the one `lidarad scenarios show` builds
 for an evaluation seed), hand-made episodes that end on a ring lane, at the ring's centre, beyond
 its outer lane and on the first block are matched to the right lane and ring side; the commands'
-time at their bound is counted exactly; bad traces and nets are refused with file:line."""
+time at their bound, the braking share, the median speed and the throttle residual's shares at its
+bound are counted exactly; bad traces and nets are refused with file:line."""
 import os
 import subprocess
 import sys
@@ -133,3 +134,36 @@ class RoundaboutNet(unittest.TestCase):
             self.assertIn(f"| 1 | crash_vehicle | 50.0 | `{outer}` | 0.0 | 40.0 | 40.0 | {rows[1]['ring']} |", r.stdout)
             self.assertIn(f"| 4 | out_of_road | 5.0 | `{first}` |", r.stdout)
             self.assertIn("of 20: throttle 40.0 %, brake 20.0 %, steering 20.0 %", r.stdout)
+            # 4 of 20 steps brake (acc -1.0); the speeds 10..13 (x4) and 40, 30, 70, 20 have median 12
+            self.assertAlmostEqual(out["braking"], 4 / 20)
+            self.assertAlmostEqual(out["median_speed"], 12.0)
+            self.assertIsNone(out["residual"])  # no du columns
+            self.assertIn("braking (acc < 0) on 20.0 % of the steps; median speed 12.0 km/h", r.stdout)
+
+    def test_throttle_residual_shares_at_its_bound(self):
+        env = dict(os.environ, SUMO_HOME=os.environ.get("SUMO_HOME", "/usr/share/sumo"))
+        nets = ee.nets_of_scenario(str(SOURCE_DIR / "scenarios" / "roundabout.yaml"), [10000], LIDARAD_BIN)
+        # (acc, du_acc) per step, delta 0.5: du >= 0.49 is pinned, du >= 0.45 pushes outwards
+        steps = [(1.0, 0.50), (0.98, 0.46), (0.98, 0.2), (0.98, -0.1), (0.3, 0.49), (-0.5, -0.3), (0.0, 0.0), (0.2, 0.1)]
+        lines = [HEADER.rstrip("\n") + ",du_acc,du_steer\n"]
+        for k, (acc, du) in enumerate(steps, 1):
+            last = k == len(steps)
+            lines.append(f"7,{k},0,0,0,20,{acc},0,0,{0.3 if last else 0},0,{'out_of_road' if last else 'none'},{du},0\n")
+        with tempfile.TemporaryDirectory() as d:
+            trace = Path(d) / "trace.csv"
+            trace.write_text("".join(lines))
+            episodes = ee.read_trace(trace)
+            out = ee.episode_ends(episodes, {7: nets[10000]}, 0.979, 0.5)
+            self.assertAlmostEqual(out["residual"]["pinned"], 2 / 8)  # 0.50 and 0.49
+            self.assertAlmostEqual(out["residual"]["pushing_at_throttle_bound"], 2 / 4)  # 0.50, 0.46 of 4 at the bound
+            self.assertAlmostEqual(out["braking"], 1 / 8)
+            self.assertIsNone(ee.episode_ends(episodes, {7: nets[10000]}, 0.979)["residual"])  # no delta given
+            r = subprocess.run([sys.executable, "-m", "analysis.episode_ends", str(trace), f"--net=7={nets[10000]}",
+                                "--max-residual", "0.5"], cwd=SOURCE_DIR, capture_output=True, text=True, env=env)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("du_acc >= 0.49 on 25.0 % of the steps; of the steps with the throttle at its bound, "
+                          "du_acc >= 0.45 on 50.0 %", r.stdout)
+            r = subprocess.run([sys.executable, "-m", "analysis.episode_ends", str(trace), f"--net=7={nets[10000]}",
+                                "--max-residual", "0"], cwd=SOURCE_DIR, capture_output=True, text=True, env=env)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("--max-residual must be > 0", r.stderr)
