@@ -21,8 +21,16 @@ namespace fs = std::filesystem;
 
 class AgentPolicy final : public Policy {
  public:
-  AgentPolicy(model::Agent* agent, std::unique_ptr<model::Agent> owned, bool explore)
-      : agent_(agent), owned_(std::move(owned)), explore_(explore) {}
+  // `averaged`: the agent acts (and diagnoses) with its averaged actor while this policy lives
+  AgentPolicy(model::Agent* agent, std::unique_ptr<model::Agent> owned, bool explore, bool averaged)
+      : agent_(agent), owned_(std::move(owned)), explore_(explore), averaged_(averaged) {
+    if (averaged_) agent_->use_averaged_actor(true);
+  }
+  ~AgentPolicy() override {
+    if (averaged_) agent_->use_averaged_actor(false);
+  }
+  AgentPolicy(const AgentPolicy&) = delete;
+  AgentPolicy& operator=(const AgentPolicy&) = delete;
   std::string name() const override { return agent_->name(); }
   void begin_episode(const cosim::DrivingEnv&) override { agent_->begin_episode(); }
   Action act(const cosim::DrivingEnv&, const std::vector<float>& obs) override {
@@ -37,6 +45,7 @@ class AgentPolicy final : public Policy {
   model::Agent* agent_;
   std::unique_ptr<model::Agent> owned_;  // set when the policy owns a loaded agent
   bool explore_;                          // sample the training (exploring) policy instead of its mode
+  bool averaged_;                         // act with the agent's averaged actor
   std::array<double, 2> residual_{0.0, 0.0};  // of the latest act()
 };
 
@@ -84,11 +93,14 @@ void load_agent_checkpoint(model::Agent* agent, const std::string& checkpoint_di
   }
 }
 
-std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore) {
-  return std::make_unique<AgentPolicy>(agent, nullptr, explore);
+std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore, bool averaged) {
+  if (averaged && !agent->supports_averaged_actor())
+    throw InputError("the '" + agent->name() + "' agent keeps no averaged actor (a world model with actor_average_rate > 0 does)");
+  return std::make_unique<AgentPolicy>(agent, nullptr, explore, averaged);
 }
 
-std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const std::string& expected_name, bool explore) {
+std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const std::string& expected_name, bool explore,
+                                          bool averaged) {
   // accepted: a run directory (its latest checkpoint) or one checkpoint directory of a run
   const CheckpointRef ref = resolve_checkpoint(checkpoint);
   const fs::path cfg = ref.run.config();
@@ -109,8 +121,11 @@ std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const s
   const auto spec = ObservationSpec::metadrive();
   auto agent = make_agent(agent_name, spec, config["agent"], seed, device);
   load_agent_checkpoint(agent.get(), ck.string());
+  if (averaged && !agent->supports_averaged_actor())
+    throw InputError(checkpoint + ": its '" + agent_name + "' agent keeps no averaged actor (it was trained without "
+                     "actor_average_rate > 0)");
   model::Agent* raw = agent.get();
-  return std::make_unique<AgentPolicy>(raw, std::move(agent), explore);
+  return std::make_unique<AgentPolicy>(raw, std::move(agent), explore, averaged);
 }
 
 }  // namespace lidarad::apps

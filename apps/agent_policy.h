@@ -16,8 +16,9 @@ namespace lidarad::apps {
 
 /// An agent as an evaluation policy; `agent` must outlive it. explore = false (the evaluation
 /// protocol) acts with the policy's mode; true samples the training policy, as a diagnostic of what
-/// the agent explores with. A non-finite action is replaced by [0, 0].
-std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore = false);
+/// the agent explores with. averaged = true acts with the agent's averaged actor while the policy
+/// lives (InputError when the agent keeps none). A non-finite action is replaced by [0, 0].
+std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore = false, bool averaged = false);
 
 /// Loads checkpoint folder `checkpoint_dir` (runs/NAME/checkpoints/step_N) into `agent`: its
 /// checksums are verified first (apps/run_dir.h), then the agent's own archives are read; any
@@ -26,8 +27,9 @@ std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore = fals
 void load_agent_checkpoint(model::Agent* agent, const std::string& checkpoint_dir);
 
 /// Loads the agent saved in `checkpoint_dir`; `expected_name` (if not "" or "idm-mobil") must
-/// match the saved agent's name. Throws InputError for a missing or unreadable checkpoint.
+/// match the saved agent's name. Throws InputError for a missing or unreadable checkpoint, and
+/// with averaged = true for an agent without an averaged actor.
 std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint_dir, const std::string& expected_name,
-                                          bool explore = false);
+                                          bool explore = false, bool averaged = false);
 
 }  // namespace lidarad::apps

@@ -229,12 +229,13 @@ EvalResult run_eval(const EvalOptions& o) {
   // validate everything before anything is written
   if (o.scenario.empty()) throw InputError("--scenario is required");
   if (o.stochastic && o.checkpoint.empty()) throw InputError("--stochastic needs --checkpoint (a learned policy)");
+  if (o.averaged_actor && o.checkpoint.empty()) throw InputError("--averaged-actor needs --checkpoint (a learned policy)");
   const auto spec = load_spec(o.scenario, o.density);
   const auto seeds = evaluation_seeds(spec, o.episodes, o.seed);
   std::unique_ptr<Policy> policy;
   if (!o.checkpoint.empty()) {
 #ifdef LIDARAD_WITH_MODEL
-    policy = make_agent_policy(o.checkpoint, o.policy, o.stochastic);
+    policy = make_agent_policy(o.checkpoint, o.policy, o.stochastic, o.averaged_actor);
 #else
     throw InputError("--checkpoint " + o.checkpoint + ": this lidarad was built without the model library "
                      "(LIDARAD_BUILD_MODEL=OFF), so it cannot load agents");
@@ -270,6 +271,7 @@ EvalResult run_eval(const EvalOptions& o) {
   config["backend"] = cosim::to_string(o.env.backend);
   config["checkpoint"] = o.checkpoint;
   config["stochastic"] = o.stochastic;
+  config["averaged_actor"] = o.averaged_actor;
   for (auto s : seeds) config["seeds"].push_back(s);
   if (!o.out.empty()) {
     std::ostringstream ys;

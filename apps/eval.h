@@ -28,6 +28,7 @@ struct EvalOptions {
   std::string out;                         ///< run directory ("" = write nothing)
   std::string checkpoint;                  ///< trained agent checkpoint directory (learned policies)
   bool stochastic = false;                 ///< with a checkpoint: sample the exploring policy, not its mode (a diagnostic)
+  bool averaged_actor = false;             ///< with a checkpoint: act with its averaged actor (actor_average_rate > 0)
   bool progress = true;                    ///< print a line per episode and the summary table
   /// Per-step trace CSV ("" = none): seed, step, ego pose (m, rad, world frame), speed (km/h), the
   /// executed [acc, steer], reward, route completion, lane, termination, the policy's latent

@@ -176,6 +176,9 @@ TrainResult run_train(const TrainOptions& given) {
   auto provider = make_provider(spec);
   cosim::DrivingEnv env(provider, o.env);
   auto agent = make_agent(o.agent, env.observation_spec(), agent_config, o.seed, o.device);
+  if (o.eval_averaged && !agent->supports_averaged_actor())
+    throw InputError("--eval-averaged: the '" + o.agent + "' agent keeps no averaged actor (give a world model "
+                     "actor_average_rate > 0 in --config)");
   const YAML::Node resolved = resolved_agent_config(o.agent, agent_config, o.seed, o.device);
 
   TrainerState st;
@@ -273,6 +276,15 @@ TrainResult run_train(const TrainOptions& given) {
       if (o.progress)
         std::printf("[eval ] step %lld, stochastic policy: return %.2f  SR %.0f%%  RC %.1f%%  AS %.1f km/h\n", st.env_steps,
                     rs.reward.mean, 100.0 * rs.success.mean, 100.0 * rs.route_completion.mean, rs.average_speed_kmh.mean);
+    }
+    if (o.eval_averaged) {
+      const auto averaged = agent_as_policy(agent.get(), false, true);
+      const auto ra = evaluate(env, *averaged, eval_seeds).summary;
+      metrics << eval_record("eval_averaged", ra).dump() << "\n";
+      metrics.flush();
+      if (o.progress)
+        std::printf("[eval ] step %lld, averaged actor: return %.2f  SR %.0f%%  RC %.1f%%  AS %.1f km/h\n", st.env_steps,
+                    ra.reward.mean, 100.0 * ra.success.mean, 100.0 * ra.route_completion.mean, ra.average_speed_kmh.mean);
     }
     if (o.progress)
       std::printf("[eval ] step %lld: return %.2f ± %.2f  SR %.0f%%  RC %.1f%%  (%d episodes)\n", st.env_steps, s.reward.mean,

@@ -31,6 +31,10 @@ struct TrainOptions {
   /// diagnostic: metrics.jsonl records "eval_stochastic/*" beside "eval/*" (episodes.csv keeps the
   /// deterministic evaluation only).
   bool eval_stochastic = false;
+  /// Also evaluate the agent's averaged actor (world models with actor_average_rate > 0) at every
+  /// evaluation, on the same seeds: "eval_averaged/*" records beside "eval/*" (episodes.csv keeps
+  /// the evaluation of the actor itself). Training is unchanged by it.
+  bool eval_averaged = false;
   long long checkpoint_every = 10000;  ///< env steps between checkpoints
   /// Also keep the agent of every evaluation as checkpoints/eval_N (never pruned; ~50 MB each for
   /// the small world model), so that a lost evaluation can be traced and probed afterwards.
@@ -53,6 +57,7 @@ struct TrainOptions {
     v("eval_every", o.eval_every);
     v("eval_episodes", o.eval_episodes);
     v("eval_stochastic", o.eval_stochastic);
+    v("eval_averaged", o.eval_averaged);
     v("checkpoint_every", o.checkpoint_every);
     v("keep_eval_checkpoints", o.keep_eval_checkpoints);
     v("log_every", o.log_every);

@@ -93,6 +93,13 @@ class Agent {
   /// The parts of ActDiagnosis that diagnose() fills.
   virtual DiagnosisSupport diagnosis_support() const { return {}; }
 
+  /// Whether the agent keeps an averaged policy it can act with (world models with
+  /// actor_average_rate > 0); the default keeps none.
+  virtual bool supports_averaged_actor() const { return false; }
+  /// While on, act() and diagnose() use the averaged policy (a no-op without one). Training
+  /// (observe, update) is unaffected.
+  virtual void use_averaged_actor(bool on) { (void)on; }
+
   /// Records a transition of the behaviour policy (training episodes only).
   virtual void observe(const Transition& transition) = 0;
 

@@ -177,14 +177,30 @@ WorldModelAgent::WorldModelAgent(const ObservationSpec& spec, const WorldModelOp
   n.critic = n.register_module("critic", MlpHead(critic_in, o.units, o.critic_layers, bins, 0.0));
   slow_critic_ = MlpHead(critic_in, o.units, o.critic_layers, bins, 0.0);
 
+  if (o.actor_average_rate > 0.0) {
+    // its initial weights are copied from the actor below: the draws of building it are undone,
+    // so that every later draw (sampling, replay) is the same as without an averaged actor
+    auto def = at::detail::getDefaultCPUGenerator();
+    const auto state = def.get_state();
+    averaged_actor_ = MlpHead(actor_in, o.units, o.actor_layers, 2 * a_dim, 0.01);
+    def.set_state(state);
+  }
+
   nets_->to(device_);
   slow_critic_->to(device_);
   {
     torch::NoGradGuard no_grad;
-    const auto src = nets_->critic->parameters();
-    auto dst = slow_critic_->parameters();
-    for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
-    for (auto& p : dst) p.requires_grad_(false);
+    auto copy_frozen = [](const torch::nn::Module& from, torch::nn::Module& to) {
+      const auto src = from.parameters();
+      auto dst = to.parameters();
+      for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
+      for (auto& p : dst) p.requires_grad_(false);
+    };
+    copy_frozen(*nets_->critic, *slow_critic_);
+    if (averaged_actor_) {
+      averaged_actor_->to(device_);
+      copy_frozen(*nets_->actor, *averaged_actor_);
+    }
   }
 
   // one optimiser over every trainable module, as in current DreamerV3
@@ -228,8 +244,9 @@ torch::Tensor WorldModelAgent::policy_input(const torch::Tensor& feat, const tor
   return torch::cat({feat, action_param_->context(prev_action)}, -1);
 }
 
-BoundedNormal WorldModelAgent::policy(const torch::Tensor& input) {
-  return BoundedNormal::from_head(nets_->actor(input), options_.actor_min_std, options_.actor_max_std);
+BoundedNormal WorldModelAgent::policy(const torch::Tensor& input, bool averaged) {
+  auto& head = averaged && averaged_actor_ ? averaged_actor_ : nets_->actor;
+  return BoundedNormal::from_head(head(input), options_.actor_min_std, options_.actor_max_std);
 }
 
 // ---- acting ---------------------------------------------------------------------------------
@@ -257,7 +274,7 @@ ActOutput WorldModelAgent::act(const std::vector<float>& obs, bool explore) {
   const auto enc = obs_norm_ ? nets_->encoder->encode_standardised(obs_norm_->apply(x), x) : nets_->encoder->encode(x);
   auto post = nets_->rssm->post_step(policy_state_, prev_input_, enc.embed, first, explore);
   const auto feat = nets_->rssm->feat(post);
-  const auto dist = policy(policy_input(feat, prev_action_));
+  const auto dist = policy(policy_input(feat, prev_action_), acting_averaged_);
   auto sample = explore ? dist.sample() : dist.mode();
   if (explore && policy_steps_ < options_.explore_hold_steps) {
     if (hold_left_ <= 0) {
@@ -310,7 +327,7 @@ ActDiagnosis WorldModelAgent::diagnose(const std::vector<float>& obs) {
   const auto prev_action = policy_first_ ? torch::zeros_like(prev_action_) : prev_action_;
   const auto enc = obs_norm_ ? nets_->encoder->encode_standardised(obs_norm_->apply(x), x) : nets_->encoder->encode(x);
   const auto post = nets_->rssm->post_step(policy_state_, prev_input_, enc.embed, first, /*sample=*/false);
-  const auto dist = policy(policy_input(nets_->rssm->feat(post), prev_action));
+  const auto dist = policy(policy_input(nets_->rssm->feat(post), prev_action), acting_averaged_);
   const auto action = action_param_->compose(dist.mode(), prev_action).action;  // [1, A]
 
   ActDiagnosis out;
@@ -595,8 +612,17 @@ void WorldModelAgent::update_slow_critic() {
   for (size_t i = 0; i < src.size(); ++i) dst[i].mul_(1.0 - r).add_(src[i], r);
 }
 
+void WorldModelAgent::update_averaged_actor() {
+  torch::NoGradGuard no_grad;
+  const auto src = nets_->actor->parameters();
+  auto dst = averaged_actor_->parameters();
+  const double r = options_.actor_average_rate;
+  for (size_t i = 0; i < src.size(); ++i) dst[i].mul_(1.0 - r).add_(src[i], r);
+}
+
 bool WorldModelAgent::train_step(const ReplayBatch& batch, std::vector<UpdateDatum>* metrics) {
   GeneratorScope own_stream(gen_);
+
   nets_->train();
   optimizer_->zero_grad();
   auto losses = compute_losses(batch);
@@ -637,6 +663,7 @@ bool WorldModelAgent::train_step(const ReplayBatch& batch, std::vector<UpdateDat
   optimizer_->step();
   ++num_updates_;
   if (num_updates_ % options_.slow_every == 0) update_slow_critic();
+  if (averaged_actor_) update_averaged_actor();
   timings_.optimizer = seconds_since(t0);
   if (metrics) {
     *metrics = std::move(losses.metrics);
@@ -741,6 +768,11 @@ void WorldModelAgent::save(const std::string& dir) const {
   slow_critic_->save(slow_a);
   a.write("nets", nets_a);
   a.write("slow_critic", slow_a);
+  if (averaged_actor_) {
+    torch::serialize::OutputArchive avg_a;
+    averaged_actor_->save(avg_a);
+    a.write("averaged_actor", avg_a);
+  }
   optimizer_->save(a, "opt/");
   retnorm_.save(a, "retnorm/");
   if (obs_norm_) obs_norm_->save(a, "obs_norm/");
@@ -790,6 +822,12 @@ void WorldModelAgent::load(const std::string& dir) {
     load_module_checked(*slow_critic_, slow_a, dir + "/agent.pt: slow_critic");
     nets_->to(device_);
     slow_critic_->to(device_);
+    if (averaged_actor_) {
+      torch::serialize::InputArchive avg_a;
+      a.read("averaged_actor", avg_a);
+      load_module_checked(*averaged_actor_, avg_a, dir + "/agent.pt: averaged_actor");
+      averaged_actor_->to(device_);
+    }
     optimizer_->load(a, "opt/");
     retnorm_.load(a, "retnorm/");
     if (obs_norm_) obs_norm_->load(a, "obs_norm/");

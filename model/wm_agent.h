@@ -97,6 +97,13 @@ struct WorldModelOptions {
   bool critic_context = false;
   double retnorm_rate = 0.01;        ///< EMA rate of the 5th / 95th return percentiles
   double slow_rate = 0.02;           ///< slow critic EMA rate
+  /// Not DreamerV3's (0 = off): keep an averaged actor, an exponential moving average of the
+  /// actor's parameters updated after every optimiser step with this rate (1/rate is its horizon in
+  /// updates), as in weight averaging for RL (Nikishin et al. 2018). It never acts in training; the
+  /// agent acts with it only while use_averaged_actor(true) is on (the `eval_averaged` diagnostic
+  /// of `lidarad train`, `lidarad eval --averaged-actor`), so a run with it trains exactly as one
+  /// without it.
+  double actor_average_rate = 0.0;
   int64_t slow_every = 1;            ///< slow critic update period (updates)
   double slowreg = 1.0;              ///< weight of the slow-critic regulariser in value losses
 
@@ -160,6 +167,7 @@ struct WorldModelOptions {
     v("critic_context", o.critic_context);
     v("retnorm_rate", o.retnorm_rate);
     v("slow_rate", o.slow_rate);
+    v("actor_average_rate", o.actor_average_rate);
     v("slow_every", o.slow_every);
     v("slowreg", o.slowreg);
     v("free_nats", o.free_nats);
@@ -272,6 +280,12 @@ class WorldModelAgent : public Agent {
   const ObservationSpec& spec() const { return spec_; }
   WorldModelNets& nets() { return nets_; }
   MlpHead& slow_critic() { return slow_critic_; }
+  /// The averaged actor (options.actor_average_rate > 0), else null.
+  MlpHead& averaged_actor() { return averaged_actor_; }
+  /// Act with the averaged actor instead of the actor (no effect while the rate is 0; see
+  /// supports_averaged_actor()).
+  void use_averaged_actor(bool on) override { acting_averaged_ = on && options_.actor_average_rate > 0.0; }
+  bool supports_averaged_actor() const override { return options_.actor_average_rate > 0.0; }
   SequenceReplay& replay() { return replay_; }
   WorldModelOptimizer& optimizer() { return *optimizer_; }
   const ReturnNormaliser& return_normaliser() const { return retnorm_; }
@@ -301,8 +315,11 @@ class WorldModelAgent : public Agent {
   /// The options, name and hook options as text, stored in and checked against agent.pt.
   std::string checkpoint_config() const;
   torch::Tensor policy_input(const torch::Tensor& feat, const torch::Tensor& prev_action) const;
-  BoundedNormal policy(const torch::Tensor& input);
+  /// The actor's distribution for `input`; `averaged`: the averaged actor's (where there is one).
+  /// Imagination always rolls out the actor being trained.
+  BoundedNormal policy(const torch::Tensor& input, bool averaged = false);
   void update_slow_critic();
+  void update_averaged_actor();
   void add_replay_step(const std::vector<float>& obs, const ActOutput* act, float reward, bool first, bool last,
                        bool terminal);
 
@@ -313,6 +330,8 @@ class WorldModelAgent : public Agent {
   TwoHot twohot_;
   WorldModelNets nets_{nullptr};
   MlpHead slow_critic_{nullptr};
+  MlpHead averaged_actor_{nullptr};  ///< null unless options.actor_average_rate > 0
+  bool acting_averaged_ = false;     ///< act() and diagnose() use the averaged actor
   std::shared_ptr<ActionParametrisation> action_param_;
   std::unique_ptr<WorldModelOptimizer> optimizer_;
   SequenceReplay replay_;

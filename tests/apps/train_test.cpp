@@ -249,6 +249,71 @@ TEST(Train, StopSignalWritesACheckpointWithoutEvaluatingFirst) {
   }
 }
 
+// the averaged actor (actor_average_rate) is a diagnostic: the same run with it and --eval-averaged
+// logs the same training records and evaluations as without it, plus one eval_averaged record per
+// evaluation; eval --averaged-actor loads it from the checkpoint and refuses a run without one.
+TEST(Train, AveragedActorEvaluationIsLoggedAndLeavesTheRunUnchanged) {
+  const std::string dir = testing::temp_dir("train-averaged");
+  const std::string scenario_file = short_straight_scenario(dir, "straight-50", 50);
+  const std::string base = "deter: 32\nhidden: 32\nunits: 32\nbatch: 4\nlength: 16\ntrain_ratio: 64\n"
+                           "optimizer: {lr: 3.0e-4, warmup: 10}\n";
+  std::ofstream(dir + "/plain.yaml") << base;
+  std::ofstream(dir + "/averaged.yaml") << base << "actor_average_rate: 0.1\n";
+  auto run = [&](const std::string& name, bool averaged) {
+    TrainOptions o;
+    o.agent = "dreamerv3";
+    o.scenario = scenario_file;
+    o.density = 0.0;
+    o.seed = 7;
+    o.steps = 400;
+    o.eval_every = 200;
+    o.eval_episodes = 1;
+    o.log_every = 100;
+    o.agent_config = dir + "/" + name + ".yaml";
+    o.eval_averaged = averaged;
+    o.out = dir + "/" + name;
+    o.progress = false;
+    run_train(o);
+    std::vector<nlohmann::json> records, averaged_records;
+    std::ifstream m(o.out + "/metrics.jsonl");
+    for (std::string line; std::getline(m, line);) {
+      auto j = nlohmann::json::parse(line);
+      for (const char* timing : {"env_steps_per_second", "updates_per_second"}) j.erase(timing);
+      (j["type"] == "eval_averaged" ? averaged_records : records).push_back(std::move(j));
+    }
+    return std::make_pair(records, averaged_records);
+  };
+  const auto plain = run("plain", false);
+  const auto averaged = run("averaged", true);
+  EXPECT_TRUE(plain.second.empty());
+  ASSERT_EQ(plain.first.size(), averaged.first.size());
+  for (size_t i = 0; i < plain.first.size(); ++i) EXPECT_EQ(plain.first[i], averaged.first[i]) << "record " << i;
+  ASSERT_EQ(averaged.second.size(), 2u);  // at 200 steps and at the end
+  for (const auto& j : averaged.second) EXPECT_TRUE(j.contains("eval_averaged/success_rate"));
+
+  EvalOptions e;
+  e.scenario = scenario_file;
+  e.episodes = 1;
+  e.averaged_actor = true;
+  e.progress = false;
+  EXPECT_THROW(run_eval(e), InputError);  // needs a checkpoint
+  e.checkpoint = dir + "/averaged";
+  const auto r = run_eval(e);
+  EXPECT_EQ(r.summary.reward.mean, averaged.second.back()["eval_averaged/return"].get<double>());
+  e.checkpoint = dir + "/plain";
+  EXPECT_THROW(run_eval(e), InputError);  // trained without an averaged actor
+
+  // an agent without one is refused before anything is written
+  TrainOptions o;
+  o.agent = "sac";
+  o.scenario = scenario_file;
+  o.eval_averaged = true;
+  o.out = dir + "/sac";
+  o.progress = false;
+  EXPECT_THROW(run_train(o), InputError);
+  EXPECT_FALSE(std::filesystem::exists(o.out + "/config.yaml"));
+}
+
 TEST(Train, StochasticEvaluationIsLoggedBesideTheDeterministicOne) {
   const std::string dir = testing::temp_dir("train-stochastic");
   const std::string cfg = dir + "/sac.yaml";

@@ -608,6 +608,83 @@ TEST(WmAgent, CheckpointRoundTripGivesIdenticalActions) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(WmAgent, AveragedActorIsAMovingAverageOfTheActorAndLeavesTrainingUnchanged) {
+  auto o = tiny_options();
+  o.actor_average_rate = 0.25;
+  WorldModelAgent a(tiny_spec(), o);
+  WorldModelAgent plain(tiny_spec(), tiny_options());
+  EXPECT_TRUE(a.supports_averaged_actor());
+  EXPECT_FALSE(plain.supports_averaged_actor());
+  EXPECT_FALSE(plain.averaged_actor());
+  // it starts as a copy of the actor, outside the optimiser
+  const auto actor0 = a.actor_parameters();
+  const auto avg0 = a.averaged_actor()->parameters();
+  ASSERT_EQ(avg0.size(), actor0.size());
+  for (size_t i = 0; i < avg0.size(); ++i) {
+    EXPECT_TRUE(torch::equal(avg0[i], actor0[i].detach()));
+    EXPECT_FALSE(avg0[i].requires_grad());
+  }
+
+  // training (sampling, updates) is the same draw for draw as without an averaged actor
+  drive(&a, 30, 9, 7, true);
+  drive(&plain, 30, 9, 7, true);
+  ASSERT_GT(a.num_updates(), 0);
+  EXPECT_EQ(a.num_updates(), plain.num_updates());
+  const auto pa = a.nets()->parameters(), pp = plain.nets()->parameters();
+  ASSERT_EQ(pa.size(), pp.size());
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pp[i])) << "parameter " << i;
+
+  // one update moves it by the rate toward the updated actor
+  const auto before = snapshot(a.averaged_actor()->parameters());
+  const auto batch = a.replay().sample(2, 8, torch::kCPU);
+  ASSERT_TRUE(a.train_step(batch));
+  const auto actor1 = a.actor_parameters();
+  const auto avg1 = a.averaged_actor()->parameters();
+  for (size_t i = 0; i < avg1.size(); ++i) {
+    const auto want = 0.75 * before[i] + 0.25 * actor1[i].detach();
+    EXPECT_TRUE(torch::allclose(avg1[i], want, 1e-6, 1e-7)) << "parameter " << i;
+  }
+  bool differs = false;
+  for (size_t i = 0; i < avg1.size(); ++i) differs = differs || !torch::equal(avg1[i], actor1[i].detach());
+  ASSERT_TRUE(differs);
+
+  // acting with it: a different mode; switched off, the actor's own mode again
+  std::mt19937 rng(3);
+  std::vector<std::vector<float>> obs;
+  for (int i = 0; i < 4; ++i) obs.push_back(random_obs(rng, 24));
+  auto modes = [&](bool averaged) {
+    a.use_averaged_actor(averaged);
+    a.begin_episode();
+    std::vector<std::array<double, 2>> out;
+    for (const auto& x : obs) out.push_back(a.act(x, false).raw);
+    a.use_averaged_actor(false);
+    return out;
+  };
+  const auto own = modes(false), averaged = modes(true);
+  EXPECT_NE(own, averaged);
+  EXPECT_EQ(modes(false), own);
+  plain.use_averaged_actor(true);  // no averaged actor: no effect
+  plain.begin_episode();
+  const auto plain_mode = plain.act(obs[0], false).raw;
+  plain.use_averaged_actor(false);
+  plain.begin_episode();
+  EXPECT_EQ(plain.act(obs[0], false).raw, plain_mode);
+
+  // checkpoints hold it; the rate is part of the options
+  const auto dir = (std::filesystem::temp_directory_path() / "lidarad_wm_agent_avg_ckpt").string();
+  std::filesystem::remove_all(dir);
+  a.save(dir);
+  WorldModelAgent c(tiny_spec(), o);
+  c.load(dir);
+  const auto avg_c = c.averaged_actor()->parameters();
+  for (size_t i = 0; i < avg_c.size(); ++i) EXPECT_TRUE(torch::equal(avg_c[i], avg1[i]));
+  EXPECT_THROW(plain.load(dir), std::runtime_error);
+  std::filesystem::remove_all(dir);
+
+  o.actor_average_rate = 1.5;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
 // ---- hooks ----------------------------------------------------------------------------------
 
 // latent-tanh residual actions: u = atanh(clip(a_prev)), a = tanh(u + du)
