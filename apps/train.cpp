@@ -268,24 +268,18 @@ TrainResult run_train(const TrainOptions& given) {
     metrics.flush();
     result.last_eval_return = s.reward.mean;
     result.last_eval_success = s.success.mean;
-    if (o.eval_stochastic) {
-      const auto explore = agent_as_policy(agent.get(), true);
-      const auto rs = evaluate(env, *explore, eval_seeds).summary;
-      metrics << eval_record("eval_stochastic", rs).dump() << "\n";
+    // a diagnostic evaluation of another policy of the agent on the same seeds (metrics only)
+    auto extra_evaluation = [&](const std::string& type, const char* what, bool explore, bool averaged) {
+      const auto policy_x = agent_as_policy(agent.get(), explore, averaged);
+      const auto rx = evaluate(env, *policy_x, eval_seeds).summary;
+      metrics << eval_record(type, rx).dump() << "\n";
       metrics.flush();
       if (o.progress)
-        std::printf("[eval ] step %lld, stochastic policy: return %.2f  SR %.0f%%  RC %.1f%%  AS %.1f km/h\n", st.env_steps,
-                    rs.reward.mean, 100.0 * rs.success.mean, 100.0 * rs.route_completion.mean, rs.average_speed_kmh.mean);
-    }
-    if (o.eval_averaged) {
-      const auto averaged = agent_as_policy(agent.get(), false, true);
-      const auto ra = evaluate(env, *averaged, eval_seeds).summary;
-      metrics << eval_record("eval_averaged", ra).dump() << "\n";
-      metrics.flush();
-      if (o.progress)
-        std::printf("[eval ] step %lld, averaged actor: return %.2f  SR %.0f%%  RC %.1f%%  AS %.1f km/h\n", st.env_steps,
-                    ra.reward.mean, 100.0 * ra.success.mean, 100.0 * ra.route_completion.mean, ra.average_speed_kmh.mean);
-    }
+        std::printf("[eval ] step %lld, %s: return %.2f  SR %.0f%%  RC %.1f%%  AS %.1f km/h\n", st.env_steps, what,
+                    rx.reward.mean, 100.0 * rx.success.mean, 100.0 * rx.route_completion.mean, rx.average_speed_kmh.mean);
+    };
+    if (o.eval_stochastic) extra_evaluation("eval_stochastic", "stochastic policy", true, false);
+    if (o.eval_averaged) extra_evaluation("eval_averaged", "averaged actor", false, true);
     if (o.progress)
       std::printf("[eval ] step %lld: return %.2f ± %.2f  SR %.0f%%  RC %.1f%%  (%d episodes)\n", st.env_steps, s.reward.mean,
                   s.reward.std, 100.0 * s.success.mean, 100.0 * s.route_completion.mean, s.episodes);

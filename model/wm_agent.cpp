@@ -604,20 +604,22 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   return out;
 }
 
-void WorldModelAgent::update_slow_critic() {
+namespace {
+
+// dst <- (1 - rate) dst + rate src, parameter by parameter (two heads of one shape)
+void move_average(const torch::nn::Module& src_module, torch::nn::Module& dst_module, double rate) {
   torch::NoGradGuard no_grad;
-  const auto src = nets_->critic->parameters();
-  auto dst = slow_critic_->parameters();
-  const double r = options_.slow_rate;
-  for (size_t i = 0; i < src.size(); ++i) dst[i].mul_(1.0 - r).add_(src[i], r);
+  const auto src = src_module.parameters();
+  auto dst = dst_module.parameters();
+  for (size_t i = 0; i < src.size(); ++i) dst[i].mul_(1.0 - rate).add_(src[i], rate);
 }
 
+}  // namespace
+
+void WorldModelAgent::update_slow_critic() { move_average(*nets_->critic, *slow_critic_, options_.slow_rate); }
+
 void WorldModelAgent::update_averaged_actor() {
-  torch::NoGradGuard no_grad;
-  const auto src = nets_->actor->parameters();
-  auto dst = averaged_actor_->parameters();
-  const double r = options_.actor_average_rate;
-  for (size_t i = 0; i < src.size(); ++i) dst[i].mul_(1.0 - r).add_(src[i], r);
+  move_average(*nets_->actor, *averaged_actor_, options_.actor_average_rate);
 }
 
 bool WorldModelAgent::train_step(const ReplayBatch& batch, std::vector<UpdateDatum>* metrics) {

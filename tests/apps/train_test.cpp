@@ -10,6 +10,7 @@
 #include <thread>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <vector>
 #include <iostream>
 
@@ -163,6 +164,36 @@ TEST(Train, KeepEvalCheckpointsStoresTheAgentOfEveryEvaluation) {
   EXPECT_EQ(steps_kept, 2);
 }
 
+// A 400-step DreamerV3 run with agent options `cfg` on `scenario` (seed 7, an evaluation of one
+// episode every 200 steps, a record every 100; `tweak` changes the options) into `out`: its
+// metrics.jsonl records without the timings, which are the machine's.
+std::vector<nlohmann::json> tiny_dreamer_run(const std::string& out, const std::string& scenario, const std::string& cfg,
+                                             const std::function<void(TrainOptions&)>& tweak) {
+  TrainOptions o;
+  o.agent = "dreamerv3";
+  o.scenario = scenario;
+  o.density = 0.0;
+  o.seed = 7;
+  o.steps = 400;
+  o.eval_every = 200;
+  o.eval_episodes = 1;
+  o.log_every = 100;
+  o.agent_config = cfg;
+  o.out = out;
+  o.progress = false;
+  tweak(o);
+  const auto r = run_train(o);
+  EXPECT_EQ(r.env_steps, 400);
+  std::vector<nlohmann::json> records;
+  std::ifstream m(o.out + "/metrics.jsonl");
+  for (std::string line; std::getline(m, line);) {
+    auto j = nlohmann::json::parse(line);
+    for (const char* timing : {"env_steps_per_second", "updates_per_second"}) j.erase(timing);
+    records.push_back(std::move(j));
+  }
+  return records;
+}
+
 // writing a checkpoint only reads the agent: a world-model run that checkpoints every 100 steps logs
 // the same losses, returns and evaluations as the same run with no checkpoint until its end (the
 // update rates, timings of the machine, are left out of the comparison). Checkpoints and
@@ -174,29 +205,7 @@ TEST(Train, WritingCheckpointsDoesNotChangeTheRun) {
   std::ofstream(cfg) << "deter: 32\nhidden: 32\nunits: 32\nbatch: 4\nlength: 16\ntrain_ratio: 64\n"
                         "optimizer: {lr: 3.0e-4, warmup: 10}\n";
   auto run = [&](const std::string& name, int64_t checkpoint_every) {
-    TrainOptions o;
-    o.agent = "dreamerv3";
-    o.scenario = scenario_file;
-    o.density = 0.0;
-    o.seed = 7;
-    o.steps = 400;
-    o.eval_every = 200;
-    o.eval_episodes = 1;
-    o.checkpoint_every = checkpoint_every;
-    o.log_every = 100;
-    o.agent_config = cfg;
-    o.out = dir + "/" + name;
-    o.progress = false;
-    const auto r = run_train(o);
-    EXPECT_EQ(r.env_steps, 400);
-    std::vector<nlohmann::json> records;
-    std::ifstream m(o.out + "/metrics.jsonl");
-    for (std::string line; std::getline(m, line);) {
-      auto j = nlohmann::json::parse(line);
-      for (const char* timing : {"env_steps_per_second", "updates_per_second"}) j.erase(timing);
-      records.push_back(std::move(j));
-    }
-    return records;
+    return tiny_dreamer_run(dir + "/" + name, scenario_file, cfg, [&](TrainOptions& o) { o.checkpoint_every = checkpoint_every; });
   };
   const auto often = run("often", 100);
   const auto once = run("once", 100000);
@@ -260,27 +269,10 @@ TEST(Train, AveragedActorEvaluationIsLoggedAndLeavesTheRunUnchanged) {
   std::ofstream(dir + "/plain.yaml") << base;
   std::ofstream(dir + "/averaged.yaml") << base << "actor_average_rate: 0.1\n";
   auto run = [&](const std::string& name, bool averaged) {
-    TrainOptions o;
-    o.agent = "dreamerv3";
-    o.scenario = scenario_file;
-    o.density = 0.0;
-    o.seed = 7;
-    o.steps = 400;
-    o.eval_every = 200;
-    o.eval_episodes = 1;
-    o.log_every = 100;
-    o.agent_config = dir + "/" + name + ".yaml";
-    o.eval_averaged = averaged;
-    o.out = dir + "/" + name;
-    o.progress = false;
-    run_train(o);
     std::vector<nlohmann::json> records, averaged_records;
-    std::ifstream m(o.out + "/metrics.jsonl");
-    for (std::string line; std::getline(m, line);) {
-      auto j = nlohmann::json::parse(line);
-      for (const char* timing : {"env_steps_per_second", "updates_per_second"}) j.erase(timing);
+    for (auto& j : tiny_dreamer_run(dir + "/" + name, scenario_file, dir + "/" + name + ".yaml",
+                                    [&](TrainOptions& o) { o.eval_averaged = averaged; }))
       (j["type"] == "eval_averaged" ? averaged_records : records).push_back(std::move(j));
-    }
     return std::make_pair(records, averaged_records);
   };
   const auto plain = run("plain", false);
