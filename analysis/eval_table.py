@@ -16,16 +16,20 @@ if __package__ in (None, ""):
 from analysis.rundir import RunDirError, train_run_records  # noqa: E402
 
 
-def rows(run_dir):
+def rows(run_dir, kind: str = "eval"):
     """(eval record, the train record logged before it) for each evaluation of the run, once per
-    env step (a resumed or finished run may evaluate the same step twice: the first is kept)."""
+    env step (a resumed or finished run may evaluate the same step twice: the first is kept).
+    `kind` picks the evaluation: "eval" (the protocol's), or a diagnostic one of `lidarad train`,
+    "eval_averaged" (--eval-averaged) or "eval_stochastic" (--eval-stochastic), whose keys come
+    back renamed to eval/... so that every reader handles them alike."""
     last_train, seen = {}, set()
+    prefix = kind + "/"
     for rec in train_run_records(run_dir):
         if rec.get("type") == "train":
             last_train = rec
-        elif rec.get("type") == "eval" and rec.get("env_step") not in seen:
+        elif rec.get("type") == kind and rec.get("env_step") not in seen:
             seen.add(rec.get("env_step"))
-            yield rec, last_train
+            yield {("eval/" + k[len(prefix):] if k.startswith(prefix) else k): v for k, v in rec.items()}, last_train
 
 
 def table(run_dirs) -> str:

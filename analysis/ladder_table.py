@@ -3,6 +3,7 @@
 
     /usr/bin/python3 -m analysis.ladder_table DIR [DIR ...]
     /usr/bin/python3 -m analysis.ladder_table --wide 6250 DIR [DIR ...]
+    /usr/bin/python3 -m analysis.ladder_table --kind eval_averaged ...
 
 Each DIR is a run directory written by `lidarad train` or holds some (any depth). For each run it
 prints one row per evaluation (env step, SR %, RC %, RW mean, AS km/h, SD = mean |Δsteer| per step),
@@ -15,6 +16,10 @@ nominal evaluation step k * EVERY (an evaluation at env step s goes to column ro
 each cell the SR %, with the AS in km/h in brackets where it is below 10. Runs whose names differ
 only in a trailing `_sN` (the seed) also get a row with their mean SR, in the columns every one of
 them has.
+
+`--kind` reads another evaluation of the runs: `eval_averaged` (the averaged actor of `lidarad
+train --eval-averaged`) or `eval_stochastic` (the sampled policy of `--eval-stochastic`); the
+default is the protocol's evaluation, `eval`.
 """
 import argparse
 import re
@@ -57,14 +62,17 @@ def named_runs(root: Path):
 SEED_SUFFIX = re.compile(r"^(.*)_s(\d+)$")
 
 
-def wide(named, every: int) -> str:
+KINDS = ("eval", "eval_averaged", "eval_stochastic")
+
+
+def wide(named, every: int, kind: str = "eval") -> str:
     """The curves of the (name, run directory) pairs side by side (see the module's text)."""
     if every <= 0:
         raise ValueError("--wide needs a positive number of env steps")
     curves, groups = [], {}
     for name, run in named:
         cells = {}
-        for e in (rec for rec, _ in rows(run)):
+        for e in (rec for rec, _ in rows(run, kind)):
             cells.setdefault(round(e["env_step"] / every), (100 * e["eval/success_rate"], e["eval/average_speed_kmh"]))
         curves.append((name, cells))
         m = SEED_SUFFIX.match(name)
@@ -88,10 +96,10 @@ def wide(named, every: int) -> str:
     return "\n".join(out)
 
 
-def report(root: Path) -> str:
+def report(root: Path, kind: str = "eval") -> str:
     out, lines = [], []
     for name, run in named_runs(root):
-        evs = [rec for rec, _ in rows(run)]
+        evs = [rec for rec, _ in rows(run, kind)]
         out += [f"\n### {name}\n", "| env step | SR % | RC % | RW | AS km/h | SD |", "|---:|---:|---:|---:|---:|---:|"]
         for e in evs:
             sd = e.get("eval/steering_delta")
@@ -112,14 +120,16 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python3 -m analysis.ladder_table", description=__doc__.split("\n\n")[0])
     ap.add_argument("roots", nargs="+", metavar="DIR")
     ap.add_argument("--wide", type=int, metavar="EVERY", help="curves side by side, a column per EVERY env steps")
+    ap.add_argument("--kind", choices=KINDS, default="eval",
+                    help="which evaluation: the protocol's (eval, the default) or a diagnostic one")
     a = ap.parse_args(argv)
     if a.wide is not None and a.wide <= 0:
         ap.error("--wide needs a positive number of env steps")
     try:
         if a.wide is not None:
-            print(wide([nr for root in a.roots for nr in named_runs(Path(root))], a.wide))
+            print(wide([nr for root in a.roots for nr in named_runs(Path(root))], a.wide, a.kind))
         else:
-            print("\n".join(report(Path(root)) for root in a.roots))
+            print("\n".join(report(Path(root), a.kind) for root in a.roots))
     except RunDirError as err:
         print(f"analysis.ladder_table: {err}", file=sys.stderr)
         return 2

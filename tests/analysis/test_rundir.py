@@ -113,6 +113,20 @@ class Tables(InTempDir):
             self.assertEqual(ladder_table.main(["--wide", "6250", str(self.root / "none")]), 2)
         self.assertIn("no run directories", err.getvalue())
 
+    def test_kind_reads_a_diagnostic_evaluation_under_the_eval_keys(self):
+        def averaged(step, sr, speed):
+            return {("eval_averaged/" + k[5:] if k.startswith("eval/") else k): v
+                    for k, v in dict(ev(step, sr, speed=speed), type="eval_averaged").items()}
+        write_run(self.root, "L1/r_s1", [ev(6250, 0.1), averaged(6250, 0.6, 5.0), ev(12500, 0.2), averaged(12500, 0.9, 31.0)])
+        named = ladder_table.named_runs(self.root / "L1")
+        self.assertIn("| r_s1 | 10 | 20 |", ladder_table.wide(named, 6250).splitlines())
+        self.assertIn("| r_s1 | 60 (5.0) | 90 |", ladder_table.wide(named, 6250, "eval_averaged").splitlines())
+        self.assertIn("| r_s1 | 12500 | 12500 | — | 90 | 90 | 31.0 |", ladder_table.report(self.root / "L1", "eval_averaged"))
+        out = io.StringIO()
+        with redirect_stdout(out):
+            self.assertEqual(ladder_table.main(["--kind", "eval_averaged", "--wide", "6250", str(self.root / "L1")]), 0)
+        self.assertIn("| r_s1 | 60 (5.0) | 90 |", out.getvalue())
+
 
 class TerminalHeads(InTempDir):
 
