@@ -561,6 +561,23 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
     const auto logp = dist.log_prob(torch::stack(samples, 0));
     actor_loss = (-weight * (logp * adv + o.entropy * ent)).mean();
   }
+  // CAPS's temporal term (action_change_penalty): how far the mode of each imagined step's head
+  // moves the command from the executed a_{t-1} (a constant), squared and summed over A, [H, N'].
+  // Logged either way; it joins the actor loss (with a graph into the actor) only when enabled.
+  torch::Tensor action_change;
+  {
+    torch::AutoGradMode penalty_grad(o.action_change_penalty > 0.0);
+    std::vector<torch::Tensor> changes;
+    for (int64_t k = 0; k < h_len; ++k) {
+      const auto executed = prev_actions[static_cast<size_t>(k)].detach();
+      const auto mode_action = action_param_->compose(means[static_cast<size_t>(k)], executed).action;
+      changes.push_back((mode_action - executed).pow(2).sum(-1));
+    }
+    action_change = torch::stack(changes, 0);
+  }
+  if (o.action_change_penalty > 0.0) {
+    actor_loss = actor_loss + o.action_change_penalty * (weight * action_change).mean();
+  }
   const auto logits_h = critic_logits.index({Slice(0, h_len)});
   const auto critic_loss =
       (weight * (twohot_.loss(logits_h, returns) + o.slowreg * twohot_.loss(logits_h, v_slow))).mean();
@@ -595,6 +612,7 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   metric("wm/loss", wm);
   metric("actor/loss", actor_loss);
   metric("actor/entropy", ent.mean());
+  metric("actor/action_change", action_change.mean());
   metric("critic/loss", critic_loss);
   metric("critic/repval", repval_loss);
   metric("critic/value_mean", value.mean());

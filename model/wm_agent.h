@@ -104,6 +104,14 @@ struct WorldModelOptions {
   /// of `lidarad train`, `lidarad eval --averaged-actor`), so a run with it trains exactly as one
   /// without it.
   double actor_average_rate = 0.0;
+  /// Not DreamerV3's (0 = off): the temporal term of CAPS (Mysore et al. 2021) in the actor loss,
+  /// `action_change_penalty` times the mean over imagined steps (with the returns' continuation
+  /// weights) of |a_mode_t - a_{t-1}|^2 summed over the action components, where a_mode_t is the
+  /// action the mode of the actor's head composes from the executed a_{t-1} (held constant). An
+  /// actor whose consecutive commands alternate (a residual head flipping between +delta and
+  /// -delta) pays for it, a constant command does not. Units: squared executed command ([-1, 1]^A)
+  /// per step, in units of the normalised return.
+  double action_change_penalty = 0.0;
   int64_t slow_every = 1;            ///< slow critic update period (updates)
   double slowreg = 1.0;              ///< weight of the slow-critic regulariser in value losses
 
@@ -168,6 +176,7 @@ struct WorldModelOptions {
     v("retnorm_rate", o.retnorm_rate);
     v("slow_rate", o.slow_rate);
     v("actor_average_rate", o.actor_average_rate);
+    v("action_change_penalty", o.action_change_penalty);
     v("slow_every", o.slow_every);
     v("slowreg", o.slowreg);
     v("free_nats", o.free_nats);

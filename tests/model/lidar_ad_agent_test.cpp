@@ -302,6 +302,34 @@ TEST(LidarAdAgent, CheckpointWithoutANewerHookOptionLoadsAtItsDefault) {
   std::filesystem::remove_all(dir);
 }
 
+// action_change_penalty scores the command change the mode composes, not the command: a residual
+// head near zero (its init) keeps the executed command, so it pays almost nothing where an
+// absolute head's mode (~0) pays for every replayed command it would leave (wm_agent_test.cpp)
+TEST(LidarAdAgent, ActionChangePenaltyScoresTheResidualsCommandChange) {
+  double change[2], actor[2];
+  for (int i = 0; i < 2; ++i) {
+    auto wm = tiny_wm_options();
+    wm.actor_grad = "dynamics";
+    wm.action_change_penalty = i == 0 ? 0.0 : 1.0;
+    torch::manual_seed(8);
+    auto agent = make_lidar_ad_agent("lidar-ad", tiny_spec(), wm, tiny_options());
+    drive(agent.get(), 30, 30, 6);
+    torch::manual_seed(9);
+    const auto batch = agent->replay().sample(3, 8, agent->device());
+    std::vector<UpdateDatum> metrics = agent->compute_losses(batch).metrics;
+    for (const auto& m : metrics) {
+      if (m.name == "actor/action_change") change[i] = m.value;
+      if (m.name == "actor/loss") actor[i] = m.value;
+    }
+    ASSERT_TRUE(has_metric(metrics, "actor/action_change"));
+  }
+  EXPECT_DOUBLE_EQ(change[1], change[0]);
+  EXPECT_GT(change[0], 0.0);
+  EXPECT_LT(change[0], 1e-3);
+  EXPECT_NEAR(actor[1] - actor[0], change[0], change[0]);  // weights in (0, 1]: slope in (0, change]
+  EXPECT_GT(actor[1], actor[0]);
+}
+
 TEST(LidarAdAgent, UnknownMethodThrows) {
   EXPECT_THROW(make_lidar_ad_agent("lidar-ad-xl", tiny_spec(), tiny_wm_options()), std::invalid_argument);
   EXPECT_THROW(lidar_ad_hooks("dreamerv3", LidarAdOptions{}), std::invalid_argument);

@@ -685,6 +685,60 @@ TEST(WmAgent, AveragedActorIsAMovingAverageOfTheActorAndLeavesTrainingUnchanged)
   EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 
+TEST(WmAgent, ActionChangePenaltyAddsTheModesCommandChangeToTheActorLoss) {
+  // agents made and driven alike (the global generator reseeded for each) hold the same weights;
+  // one batch is scored by each, so they imagine the same rollout and differ in the penalty alone
+  std::vector<std::unique_ptr<WorldModelAgent>> agents;
+  for (double penalty : {0.0, 1.0, 3.0}) {
+    auto o = tiny_options();
+    o.actor_grad = "dynamics";
+    o.action_change_penalty = penalty;
+    torch::manual_seed(17);
+    agents.push_back(std::make_unique<WorldModelAgent>(tiny_spec(), o));
+    drive(agents.back().get(), 40, 9, 4);
+  }
+  const auto batch = agents[0]->replay().sample(2, 8, torch::kCPU);
+  std::vector<WorldModelLosses> losses;
+  for (auto& a : agents) {
+    torch::manual_seed(29);
+    losses.push_back(a->compute_losses(batch));
+  }
+  std::vector<double> change, actor;
+  for (const auto& l : losses) {
+    change.push_back(metric_of(l, "actor/action_change"));
+    actor.push_back(metric_of(l, "actor/loss"));
+  }
+  // the logged change is the same rollout's under every weight, and the untrained mode does move
+  // the command away from the replayed one
+  EXPECT_GT(change[0], 0.0);
+  EXPECT_DOUBLE_EQ(change[1], change[0]);
+  EXPECT_DOUBLE_EQ(change[2], change[0]);
+  // the actor loss is linear in the weight, with a positive slope (the weighted mean change)
+  const double slope = actor[1] - actor[0];
+  EXPECT_GT(slope, 0.0);
+  EXPECT_NEAR(actor[2] - actor[0], 3.0 * slope, 1e-5 * (std::abs(actor[2]) + 1.0));
+  EXPECT_LE(slope, change[0] + 1e-9);  // continuation weights are <= 1
+  // its gradient reaches the actor: the actor's gradient differs from the unpenalised agent's
+  auto actor_grads = [](WorldModelAgent* a, const WorldModelLosses& l) {
+    a->nets()->zero_grad();
+    l.actor.backward();
+    std::vector<torch::Tensor> g;
+    for (const auto& p : a->actor_parameters()) g.push_back(p.grad().defined() ? p.grad().clone() : torch::zeros_like(p));
+    return g;
+  };
+  const auto g0 = actor_grads(agents[0].get(), losses[0]);
+  const auto g1 = actor_grads(agents[1].get(), losses[1]);
+  bool differs = false;
+  for (size_t i = 0; i < g0.size(); ++i) differs = differs || !torch::allclose(g0[i], g1[i]);
+  EXPECT_TRUE(differs);
+
+  for (double bad : {-0.1, std::nan("")}) {
+    auto o = tiny_options();
+    o.action_change_penalty = bad;
+    EXPECT_THROW(o.validate(), std::invalid_argument);
+  }
+}
+
 // ---- hooks ----------------------------------------------------------------------------------
 
 // latent-tanh residual actions: u = atanh(clip(a_prev)), a = tanh(u + du)
