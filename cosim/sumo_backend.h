@@ -24,6 +24,7 @@ namespace {
 
 constexpr const char* kEgoId = "ego";
 constexpr const char* kGuiView = "View #0";  // sumo-gui's first view (SUMO's DEFAULT_VIEW)
+constexpr int kGuiViewTries = 100;  // ego moves in which set_gui_view sets a boundary that does not hold before it gives up
 constexpr const char* kBackgroundPrefix = "bg";
 constexpr const char* kRoutePrefix = "route";
 // m: how far moveToXY searches for a lane (SUMO default 100 m, which costs ~0.4 ms a call)
@@ -108,6 +109,7 @@ class SumoBackend final : public TrafficBackend {
   bool ego_added_ = false;
   bool ego_present_ = false;
   bool gui_view_set_ = false;
+  int gui_view_tries_ = 0;  // set_gui_view calls since start whose boundary did not hold
   std::string ego_route_;
   std::string ego_type_;
   int next_handle_ = 0;
@@ -179,6 +181,7 @@ void SumoBackend<Api>::start(const SumoStartOptions& options) {
   options_ = options;
   ego_added_ = ego_present_ = false;
   gui_view_set_ = false;
+  gui_view_tries_ = 0;
   time_cache_ = 0.0;
   kinematic_route_added_ = false;
   sizes_.clear();
@@ -498,6 +501,15 @@ void SumoBackend<Api>::set_gui_view() {
       const auto p = Api::Vehicle::getPosition(kEgoId);
       const double hw = 0.5 * options_.gui_view_width_m, hh = 0.25 * hw;
       Api::GUI::setBoundary(kGuiView, p.x - hw, p.y - hh, p.x + hw, p.y + hh);
+      // a window that is still being laid out (sumo-gui on a loaded machine) fits the box into a
+      // drawing area of a few pixels: read the width back and set it again at the next step until
+      // it holds (at most kGuiViewTries steps, then the view is left as it is)
+      const auto b = Api::GUI::getBoundary(kGuiView);
+      const double width = b.value.size() == 2 ? b.value[1].x - b.value[0].x : 0.0;
+      if (std::abs(width - options_.gui_view_width_m) > 0.5 * options_.gui_view_width_m &&
+          ++gui_view_tries_ < kGuiViewTries) {
+        return;
+      }
       Api::GUI::trackVehicle(kGuiView, kEgoId);
     } catch (const std::exception& e) {
       fail("could not set up the GUI view (zoom, follow the ego)", e);

@@ -306,11 +306,14 @@ TEST(TrafficBackend, GuiViewZoomsOntoTheEgoAndFollowsIt) {
     backend->start(o);
     add_ego_on_ab(backend.get(), 10.0);
     EXPECT_EQ(backend->gui_view().tracked, "");  // not yet: the ego enters the net at the next step
-    for (int k = 0; k < 5; ++k) {
+    // the view is set once the ego is in the net and the window is laid out (on a loaded machine
+    // sumo-gui can take a few steps; the backend sets the boundary again until it holds)
+    GuiView v;
+    for (int k = 0; k < 60 && (k < 5 || v.tracked != "ego" || std::abs(v.width_m - 80.0) > 8.0); ++k) {
       backend->move_ego(Pose2{20.0 + k, -1.75, 0.0}, 10.0, 4.515);
       backend->step();
+      v = backend->gui_view();
     }
-    const GuiView v = backend->gui_view();
     EXPECT_TRUE(v.has_view);
     EXPECT_GT(v.zoom, 100.0);                  // closer than the whole net (400 m long)
     EXPECT_NEAR(v.width_m, 80.0, 80.0 * 0.1);  // the asked width of road, within SUMO's fitting
