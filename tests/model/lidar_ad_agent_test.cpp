@@ -326,8 +326,9 @@ TEST(LidarAdAgent, ActionChangePenaltyScoresTheResidualsCommandChange) {
   EXPECT_DOUBLE_EQ(change[1], change[0]);
   EXPECT_GT(change[0], 0.0);
   EXPECT_LT(change[0], 1e-3);
-  EXPECT_NEAR(actor[1] - actor[0], change[0], change[0]);  // weights in (0, 1]: slope in (0, change]
+  // continuation weights in (0, 1]: the penalty's share of the loss is in (0, change]
   EXPECT_GT(actor[1], actor[0]);
+  EXPECT_LE(actor[1] - actor[0], change[0] + 1e-6);
 }
 
 TEST(LidarAdAgent, UnknownMethodThrows) {
