@@ -513,7 +513,8 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
     }
   }
   const auto feat_seq = torch::stack(feats, 0);  // [H+1, N', F]; a graph only with the pathwise gradient
-  const auto critic_in = critic_input(feat_seq, torch::stack(prev_actions, 0));  // [H+1, N', F (+ context)]
+  const auto prev_action_seq = torch::stack(prev_actions, 0);  // a_{t-1} of each state, [H+1, N', A]
+  const auto critic_in = critic_input(feat_seq, prev_action_seq);  // [H+1, N', F (+ context)]
   timings_.imagination = seconds_since(t0);
 
   // returns, actor, critic and replay value losses
@@ -567,13 +568,8 @@ WorldModelLosses WorldModelAgent::compute_losses(const ReplayBatch& batch) {
   torch::Tensor action_change;
   {
     torch::AutoGradMode penalty_grad(o.action_change_penalty > 0.0);
-    std::vector<torch::Tensor> changes;
-    for (int64_t k = 0; k < h_len; ++k) {
-      const auto executed = prev_actions[static_cast<size_t>(k)].detach();
-      const auto mode_action = action_param_->compose(means[static_cast<size_t>(k)], executed).action;
-      changes.push_back((mode_action - executed).pow(2).sum(-1));
-    }
-    action_change = torch::stack(changes, 0);
+    const auto executed = prev_action_seq.index({Slice(0, h_len)}).detach();  // [H, N', A]
+    action_change = (action_param_->compose(dist.mean, executed).action - executed).pow(2).sum(-1);
   }
   if (o.action_change_penalty > 0.0) {
     actor_loss = actor_loss + o.action_change_penalty * (weight * action_change).mean();
