@@ -20,7 +20,8 @@ def rows(run_dir, kind: str = "eval"):
     """(eval record, the train record logged before it) for each evaluation of the run, once per
     env step (a resumed or finished run may evaluate the same step twice: the first is kept).
     `kind` picks the evaluation: "eval" (the protocol's), or a diagnostic one of `lidarad train`,
-    "eval_averaged" (--eval-averaged) or "eval_stochastic" (--eval-stochastic), whose keys come
+    "eval_averaged" (--eval-averaged), "eval_actor" (--eval-actor) or "eval_stochastic"
+    (--eval-stochastic), whose keys come
     back renamed to eval/... so that every reader handles them alike."""
     last_train, seen = {}, set()
     prefix = kind + "/"

@@ -18,8 +18,9 @@ only in a trailing `_sN` (the seed) also get a row with their mean SR, in the co
 them has.
 
 `--kind` reads another evaluation of the runs: `eval_averaged` (the averaged actor of `lidarad
-train --eval-averaged`) or `eval_stochastic` (the sampled policy of `--eval-stochastic`); the
-default is the protocol's evaluation, `eval`.
+train --eval-averaged`), `eval_actor` (the actor itself, `--eval-actor`, where the recipe evaluates
+the averaged actor) or `eval_stochastic` (the sampled policy of `--eval-stochastic`); the default
+is the protocol's evaluation, `eval`.
 """
 import argparse
 import re
@@ -62,7 +63,7 @@ def named_runs(root: Path):
 SEED_SUFFIX = re.compile(r"^(.*)_s(\d+)$")
 
 
-KINDS = ("eval", "eval_averaged", "eval_stochastic")
+KINDS = ("eval", "eval_averaged", "eval_actor", "eval_stochastic")
 
 
 def wide(named, every: int, kind: str = "eval") -> str:

@@ -21,19 +21,24 @@ namespace fs = std::filesystem;
 
 class AgentPolicy final : public Policy {
  public:
-  // `averaged`: the agent acts (and diagnoses) with its averaged actor while this policy lives
+  // `averaged`: the agent acts (and diagnoses) with its averaged actor, else with its actor, while
+  // this policy acts; the choice is set again at every episode start and action, so policies of
+  // one agent whose lifetimes overlap (train's protocol and diagnostic evaluations) each act with
+  // their own actor
   AgentPolicy(model::Agent* agent, std::unique_ptr<model::Agent> owned, bool explore, bool averaged)
       : agent_(agent), owned_(std::move(owned)), explore_(explore), averaged_(averaged) {
-    if (averaged_) agent_->use_averaged_actor(true);
+    agent_->use_averaged_actor(averaged_);
   }
-  ~AgentPolicy() override {
-    if (averaged_) agent_->use_averaged_actor(false);
-  }
+  ~AgentPolicy() override { agent_->use_averaged_actor(false); }
   AgentPolicy(const AgentPolicy&) = delete;
   AgentPolicy& operator=(const AgentPolicy&) = delete;
   std::string name() const override { return agent_->name(); }
-  void begin_episode(const cosim::DrivingEnv&) override { agent_->begin_episode(); }
+  void begin_episode(const cosim::DrivingEnv&) override {
+    agent_->use_averaged_actor(averaged_);
+    agent_->begin_episode();
+  }
   Action act(const cosim::DrivingEnv&, const std::vector<float>& obs) override {
+    agent_->use_averaged_actor(averaged_);
     const model::ActOutput out = agent_->act(obs, explore_);
     residual_ = out.residual;
     return out.action.is_finite() ? out.action : Action{};
@@ -93,14 +98,24 @@ void load_agent_checkpoint(model::Agent* agent, const std::string& checkpoint_di
   }
 }
 
-std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore, bool averaged) {
-  if (averaged && !agent->supports_averaged_actor())
+namespace {
+
+// whether `which` resolves to the averaged actor of `agent` (explore: the sampled policy)
+bool acts_averaged(const model::Agent& agent, bool explore, WhichActor which) {
+  if (which == WhichActor::evaluated) return !explore && agent.evaluates_averaged_actor();
+  return which == WhichActor::averaged;
+}
+
+}  // namespace
+
+std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore, WhichActor which) {
+  if (which == WhichActor::averaged && !agent->supports_averaged_actor())
     throw InputError("the '" + agent->name() + "' agent keeps no averaged actor (a world model with actor_average_rate > 0 does)");
-  return std::make_unique<AgentPolicy>(agent, nullptr, explore, averaged);
+  return std::make_unique<AgentPolicy>(agent, nullptr, explore, acts_averaged(*agent, explore, which));
 }
 
 std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const std::string& expected_name, bool explore,
-                                          bool averaged) {
+                                          WhichActor which) {
   // accepted: a run directory (its latest checkpoint) or one checkpoint directory of a run
   const CheckpointRef ref = resolve_checkpoint(checkpoint);
   const fs::path cfg = ref.run.config();
@@ -121,9 +136,10 @@ std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint, const s
   const auto spec = ObservationSpec::metadrive();
   auto agent = make_agent(agent_name, spec, config["agent"], seed, device);
   load_agent_checkpoint(agent.get(), ck.string());
-  if (averaged && !agent->supports_averaged_actor())
+  if (which == WhichActor::averaged && !agent->supports_averaged_actor())
     throw InputError(checkpoint + ": its '" + agent_name + "' agent keeps no averaged actor (it was trained without "
                      "actor_average_rate > 0)");
+  const bool averaged = acts_averaged(*agent, explore, which);
   model::Agent* raw = agent.get();
   return std::make_unique<AgentPolicy>(raw, std::move(agent), explore, averaged);
 }

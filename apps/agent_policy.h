@@ -14,11 +14,20 @@ class Agent;
 
 namespace lidarad::apps {
 
+/// Which of an agent's actors a policy acts with.
+enum class WhichActor {
+  evaluated,  ///< the agent's evaluated policy: its averaged actor when it evaluates that
+              ///< (model::Agent::evaluates_averaged_actor()) and explore is off, else its actor
+  actor,      ///< the actor it trains (and acts with in training)
+  averaged,   ///< its averaged actor (InputError when it keeps none)
+};
+
 /// An agent as an evaluation policy; `agent` must outlive it. explore = false (the evaluation
 /// protocol) acts with the policy's mode; true samples the training policy, as a diagnostic of what
-/// the agent explores with. averaged = true acts with the agent's averaged actor while the policy
-/// lives (InputError when the agent keeps none). A non-finite action is replaced by [0, 0].
-std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore = false, bool averaged = false);
+/// the agent explores with. `which` picks the actor; the agent acts with its averaged actor while
+/// the policy lives when that is the one picked. A non-finite action is replaced by [0, 0].
+std::unique_ptr<Policy> agent_as_policy(model::Agent* agent, bool explore = false,
+                                        WhichActor which = WhichActor::evaluated);
 
 /// Loads checkpoint folder `checkpoint_dir` (runs/NAME/checkpoints/step_N) into `agent`: its
 /// checksums are verified first (apps/run_dir.h), then the agent's own archives are read; any
@@ -28,8 +37,8 @@ void load_agent_checkpoint(model::Agent* agent, const std::string& checkpoint_di
 
 /// Loads the agent saved in `checkpoint_dir`; `expected_name` (if not "" or "idm-mobil") must
 /// match the saved agent's name. Throws InputError for a missing or unreadable checkpoint, and
-/// with averaged = true for an agent without an averaged actor.
+/// with WhichActor::averaged for an agent without an averaged actor.
 std::unique_ptr<Policy> make_agent_policy(const std::string& checkpoint_dir, const std::string& expected_name,
-                                          bool explore = false, bool averaged = false);
+                                          bool explore = false, WhichActor which = WhichActor::evaluated);
 
 }  // namespace lidarad::apps

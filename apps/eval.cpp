@@ -230,12 +230,16 @@ EvalResult run_eval(const EvalOptions& o) {
   if (o.scenario.empty()) throw InputError("--scenario is required");
   if (o.stochastic && o.checkpoint.empty()) throw InputError("--stochastic needs --checkpoint (a learned policy)");
   if (o.averaged_actor && o.checkpoint.empty()) throw InputError("--averaged-actor needs --checkpoint (a learned policy)");
+  if (o.actor && o.checkpoint.empty()) throw InputError("--actor needs --checkpoint (a learned policy)");
+  if (o.actor && o.averaged_actor) throw InputError("--actor and --averaged-actor pick different actors; give one");
   const auto spec = load_spec(o.scenario, o.density);
   const auto seeds = evaluation_seeds(spec, o.episodes, o.seed);
   std::unique_ptr<Policy> policy;
   if (!o.checkpoint.empty()) {
 #ifdef LIDARAD_WITH_MODEL
-    policy = make_agent_policy(o.checkpoint, o.policy, o.stochastic, o.averaged_actor);
+    policy = make_agent_policy(o.checkpoint, o.policy, o.stochastic,
+                               o.averaged_actor ? WhichActor::averaged
+                                                : (o.actor ? WhichActor::actor : WhichActor::evaluated));
 #else
     throw InputError("--checkpoint " + o.checkpoint + ": this lidarad was built without the model library "
                      "(LIDARAD_BUILD_MODEL=OFF), so it cannot load agents");
@@ -272,6 +276,7 @@ EvalResult run_eval(const EvalOptions& o) {
   config["checkpoint"] = o.checkpoint;
   config["stochastic"] = o.stochastic;
   config["averaged_actor"] = o.averaged_actor;
+  config["actor"] = o.actor;
   for (auto s : seeds) config["seeds"].push_back(s);
   if (!o.out.empty()) {
     std::ostringstream ys;

@@ -29,6 +29,9 @@ struct EvalOptions {
   std::string checkpoint;                  ///< trained agent checkpoint directory (learned policies)
   bool stochastic = false;                 ///< with a checkpoint: sample the exploring policy, not its mode (a diagnostic)
   bool averaged_actor = false;             ///< with a checkpoint: act with its averaged actor (actor_average_rate > 0)
+  /// With a checkpoint whose agent evaluates its averaged actor (evaluated_actor "averaged"): act
+  /// with the actor it trains instead. Without either flag the checkpoint's evaluated policy acts.
+  bool actor = false;
   bool progress = true;                    ///< print a line per episode and the summary table
   /// Per-step trace CSV ("" = none): seed, step, ego pose (m, rad, world frame), speed (km/h), the
   /// executed [acc, steer], reward, route completion, lane, termination, the policy's latent

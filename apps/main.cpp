@@ -92,6 +92,9 @@ int main(int argc, char** argv) {
   ev->add_flag("--stochastic", eval.stochastic, "with --checkpoint: sample the exploring policy instead of its mode (diagnostic)");
   ev->add_flag("--averaged-actor", eval.averaged_actor,
                "with --checkpoint: act with the agent's averaged actor (world models trained with actor_average_rate > 0)");
+  ev->add_flag("--actor", eval.actor,
+               "with --checkpoint: act with the actor the agent trains, where its recipe evaluates the averaged actor "
+               "(evaluated_actor: averaged)");
   ev->add_option("--trace", eval.trace, "write a per-step trace CSV (ego pose, speed, action, reward, RC, LIDAR-AD's residual du, obs 0-18) to FILE");
   ev->add_option("--video", eval.video,
                  "write a bird's-eye-view MP4 of the episodes to FILE (roads, route, traffic, ego, LiDAR, HUD; 10 fps)");
@@ -134,6 +137,9 @@ int main(int argc, char** argv) {
                "also evaluate the exploring (stochastic) policy at every evaluation (diagnostic, eval_stochastic/* in metrics.jsonl)");
   tr->add_flag("--eval-averaged", train.eval_averaged,
                "also evaluate the averaged actor (actor_average_rate > 0) at every evaluation (eval_averaged/* in metrics.jsonl)");
+  tr->add_flag("--eval-actor", train.eval_actor,
+               "where the evaluation acts with the averaged actor (evaluated_actor: averaged), also evaluate the actor "
+               "itself at every evaluation (eval_actor/* in metrics.jsonl)");
   tr->add_option("--eval-episodes", train.eval_episodes, "episodes per evaluation (the scenario's first eval seeds)")
       ->check(integer_at_least(1))
       ->capture_default_str();

@@ -179,6 +179,12 @@ TrainResult run_train(const TrainOptions& given) {
   if (o.eval_averaged && !agent->supports_averaged_actor())
     throw InputError("--eval-averaged: the '" + o.agent + "' agent keeps no averaged actor (give a world model "
                      "actor_average_rate > 0 in --config)");
+  if (o.eval_averaged && agent->evaluates_averaged_actor())
+    throw InputError("--eval-averaged: the evaluation already acts with the averaged actor (evaluated_actor: averaged "
+                     "in --config); --eval-actor scores the actor itself");
+  if (o.eval_actor && !agent->evaluates_averaged_actor())
+    throw InputError("--eval-actor: the evaluation already acts with the '" + o.agent + "' agent's actor (only a world "
+                     "model with evaluated_actor: averaged in --config evaluates another)");
   const YAML::Node resolved = resolved_agent_config(o.agent, agent_config, o.seed, o.device);
 
   TrainerState st;
@@ -269,8 +275,8 @@ TrainResult run_train(const TrainOptions& given) {
     result.last_eval_return = s.reward.mean;
     result.last_eval_success = s.success.mean;
     // a diagnostic evaluation of another policy of the agent on the same seeds (metrics only)
-    auto extra_evaluation = [&](const std::string& type, const char* what, bool explore, bool averaged) {
-      const auto policy_x = agent_as_policy(agent.get(), explore, averaged);
+    auto extra_evaluation = [&](const std::string& type, const char* what, bool explore, WhichActor which) {
+      const auto policy_x = agent_as_policy(agent.get(), explore, which);
       const auto rx = evaluate(env, *policy_x, eval_seeds).summary;
       metrics << eval_record(type, rx).dump() << "\n";
       metrics.flush();
@@ -278,8 +284,9 @@ TrainResult run_train(const TrainOptions& given) {
         std::printf("[eval ] step %lld, %s: return %.2f  SR %.0f%%  RC %.1f%%  AS %.1f km/h\n", st.env_steps, what,
                     rx.reward.mean, 100.0 * rx.success.mean, 100.0 * rx.route_completion.mean, rx.average_speed_kmh.mean);
     };
-    if (o.eval_stochastic) extra_evaluation("eval_stochastic", "stochastic policy", true, false);
-    if (o.eval_averaged) extra_evaluation("eval_averaged", "averaged actor", false, true);
+    if (o.eval_stochastic) extra_evaluation("eval_stochastic", "stochastic policy", true, WhichActor::actor);
+    if (o.eval_averaged) extra_evaluation("eval_averaged", "averaged actor", false, WhichActor::averaged);
+    if (o.eval_actor) extra_evaluation("eval_actor", "actor", false, WhichActor::actor);
     if (o.progress)
       std::printf("[eval ] step %lld: return %.2f ± %.2f  SR %.0f%%  RC %.1f%%  (%d episodes)\n", st.env_steps, s.reward.mean,
                   s.reward.std, 100.0 * s.success.mean, 100.0 * s.route_completion.mean, s.episodes);

@@ -33,8 +33,13 @@ struct TrainOptions {
   bool eval_stochastic = false;
   /// Also evaluate the agent's averaged actor (world models with actor_average_rate > 0) at every
   /// evaluation, on the same seeds: "eval_averaged/*" records beside "eval/*" (episodes.csv keeps
-  /// the evaluation of the actor itself). Training is unchanged by it.
+  /// the evaluation of the actor itself). Training is unchanged by it. Refused when the agent's
+  /// evaluated policy is already the averaged actor (evaluated_actor "averaged").
   bool eval_averaged = false;
+  /// For an agent whose evaluated policy is its averaged actor (evaluated_actor "averaged"): also
+  /// evaluate the actor it trains at every evaluation, on the same seeds: "eval_actor/*" records
+  /// beside "eval/*" (episodes.csv keeps the protocol's evaluation). Refused for other agents.
+  bool eval_actor = false;
   long long checkpoint_every = 10000;  ///< env steps between checkpoints
   /// Also keep the agent of every evaluation as checkpoints/eval_N (never pruned; ~50 MB each for
   /// the small world model), so that a lost evaluation can be traced and probed afterwards.
@@ -58,6 +63,7 @@ struct TrainOptions {
     v("eval_episodes", o.eval_episodes);
     v("eval_stochastic", o.eval_stochastic);
     v("eval_averaged", o.eval_averaged);
+    v("eval_actor", o.eval_actor);
     v("checkpoint_every", o.checkpoint_every);
     v("keep_eval_checkpoints", o.keep_eval_checkpoints);
     v("log_every", o.log_every);

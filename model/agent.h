@@ -96,6 +96,9 @@ class Agent {
   /// Whether the agent keeps an averaged policy it can act with (world models with
   /// actor_average_rate > 0); the default keeps none.
   virtual bool supports_averaged_actor() const { return false; }
+  /// Whether the agent's evaluated policy (the evaluation protocol's mode) is its averaged
+  /// policy rather than the one it trains (world models with evaluated_actor "averaged").
+  virtual bool evaluates_averaged_actor() const { return false; }
   /// While on, act() and diagnose() use the averaged policy (a no-op without one). Training
   /// (observe, update) is unaffected.
   virtual void use_averaged_actor(bool on) { (void)on; }

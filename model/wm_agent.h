@@ -104,6 +104,12 @@ struct WorldModelOptions {
   /// of `lidarad train`, `lidarad eval --averaged-actor`), so a run with it trains exactly as one
   /// without it.
   double actor_average_rate = 0.0;
+  /// Which actor the agent's evaluated policy is: "actor" (default) or "averaged", the averaged
+  /// actor above (needs actor_average_rate > 0). With "averaged", the protocol's evaluations
+  /// (`lidarad train`'s eval/*, `lidarad eval --checkpoint`) act with the averaged actor's mode;
+  /// training still acts with the actor, so a run trains exactly as with "actor" (the actor itself
+  /// is then scored by `train --eval-actor`, eval_actor/*, and `lidarad eval --actor`).
+  std::string evaluated_actor = "actor";
   /// Not DreamerV3's (0 = off): the temporal term of CAPS (Mysore et al. 2021) in the actor loss,
   /// `action_change_penalty` times the mean over imagined steps (with the returns' continuation
   /// weights) of |a_mode_t - a_{t-1}|^2 summed over the action components, where a_mode_t is the
@@ -176,6 +182,7 @@ struct WorldModelOptions {
     v("retnorm_rate", o.retnorm_rate);
     v("slow_rate", o.slow_rate);
     v("actor_average_rate", o.actor_average_rate);
+    v("evaluated_actor", o.evaluated_actor);
     v("action_change_penalty", o.action_change_penalty);
     v("slow_every", o.slow_every);
     v("slowreg", o.slowreg);
@@ -295,6 +302,7 @@ class WorldModelAgent : public Agent {
   /// supports_averaged_actor()).
   void use_averaged_actor(bool on) override { acting_averaged_ = on && options_.actor_average_rate > 0.0; }
   bool supports_averaged_actor() const override { return options_.actor_average_rate > 0.0; }
+  bool evaluates_averaged_actor() const override { return options_.evaluated_actor == "averaged"; }
   SequenceReplay& replay() { return replay_; }
   WorldModelOptimizer& optimizer() { return *optimizer_; }
   const ReturnNormaliser& return_normaliser() const { return retnorm_; }

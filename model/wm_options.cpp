@@ -64,6 +64,10 @@ void WorldModelOptions::validate() const {
   need(retnorm_rate > 0 && retnorm_rate <= 1 && slow_rate > 0 && slow_rate <= 1 && slow_every >= 1,
        "retnorm_rate and slow_rate must be in (0, 1], slow_every >= 1");
   need(actor_average_rate >= 0 && actor_average_rate <= 1, "actor_average_rate must be in [0, 1] (0 = off)");
+  need(evaluated_actor == "actor" || evaluated_actor == "averaged",
+       "evaluated_actor must be 'actor' or 'averaged', got '" + evaluated_actor + "'");
+  need(evaluated_actor != "averaged" || actor_average_rate > 0,
+       "evaluated_actor 'averaged' needs an averaged actor (actor_average_rate > 0)");
   need(std::isfinite(action_change_penalty) && action_change_penalty >= 0,
        "action_change_penalty must be finite and >= 0 (0 = off)");
   need(free_nats >= 0 && barlow_lambda >= 0, "free_nats and barlow_lambda must be >= 0");

@@ -126,6 +126,15 @@ class Tables(InTempDir):
         with redirect_stdout(out):
             self.assertEqual(ladder_table.main(["--kind", "eval_averaged", "--wide", "6250", str(self.root / "L1")]), 0)
         self.assertIn("| r_s1 | 60 (5.0) | 90 |", out.getvalue())
+        # --eval-actor's records (the actor, where the recipe evaluates the averaged one) likewise
+        def actor(step, sr, speed):
+            return {("eval_actor/" + k[5:] if k.startswith("eval/") else k): v
+                    for k, v in dict(ev(step, sr, speed=speed), type="eval_actor").items()}
+        write_run(self.root, "L1/q_s1", [ev(6250, 0.7), actor(6250, 0.3, 4.0)])
+        out = io.StringIO()
+        with redirect_stdout(out):
+            self.assertEqual(ladder_table.main(["--kind", "eval_actor", "--wide", "6250", str(self.root / "L1" / "q_s1")]), 0)
+        self.assertIn("| q_s1 | 30 (4.0) |", out.getvalue())
 
 
 class TerminalHeads(InTempDir):

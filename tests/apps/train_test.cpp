@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <string>
+#include <utility>
 #include <vector>
 #include <iostream>
 
@@ -304,6 +306,90 @@ TEST(Train, AveragedActorEvaluationIsLoggedAndLeavesTheRunUnchanged) {
   o.progress = false;
   EXPECT_THROW(run_train(o), InputError);
   EXPECT_FALSE(std::filesystem::exists(o.out + "/config.yaml"));
+}
+
+// evaluated_actor: averaged makes the averaged actor the protocol's policy: the run trains as one
+// that only scores it (--eval-averaged), its eval/* records are that run's eval_averaged/* ones and
+// --eval-actor's eval_actor/* records are its eval/* ones; `lidarad eval --checkpoint` acts with
+// the averaged actor unless --actor is given. The flags that would score an actor twice are refused.
+TEST(Train, EvaluatedAveragedActorIsTheProtocolsPolicy) {
+  const std::string dir = testing::temp_dir("train-evaluated-averaged");
+  const std::string scenario_file = short_straight_scenario(dir, "straight-50", 50);
+  const std::string base = "deter: 32\nhidden: 32\nunits: 32\nbatch: 4\nlength: 16\ntrain_ratio: 64\n"
+                           "optimizer: {lr: 3.0e-4, warmup: 10}\nactor_average_rate: 0.1\n";
+  std::ofstream(dir + "/scored.yaml") << base;
+  std::ofstream(dir + "/evaluated.yaml") << base << "evaluated_actor: averaged\n";
+  const auto scored = tiny_dreamer_run(dir + "/scored", scenario_file, dir + "/scored.yaml",
+                                       [](TrainOptions& o) { o.eval_averaged = true; });
+  const auto evaluated = tiny_dreamer_run(dir + "/evaluated", scenario_file, dir + "/evaluated.yaml",
+                                          [](TrainOptions& o) { o.eval_actor = true; });
+  // the same records, with the two evaluations' names swapped
+  auto renamed = [](nlohmann::json j, const std::string& from, const std::string& to) {
+    if (j["type"] != from) return j;
+    nlohmann::json r{{"type", to}};
+    for (auto& [k, v] : j.items())
+      if (k != "type") r[k.rfind(from + "/", 0) == 0 ? to + k.substr(from.size()) : k] = v;
+    return r;
+  };
+  // in the order of (env step, type): each run logs its protocol evaluation before the diagnostic one
+  auto ordered = [](std::vector<nlohmann::json> records) {
+    std::stable_sort(records.begin(), records.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+      return std::make_pair(a["env_step"].get<long long>(), a["type"].get<std::string>()) <
+             std::make_pair(b["env_step"].get<long long>(), b["type"].get<std::string>());
+    });
+    return records;
+  };
+  std::vector<nlohmann::json> expected;
+  for (const auto& j : scored) expected.push_back(renamed(renamed(j, "eval", "eval_actor"), "eval_averaged", "eval"));
+  expected = ordered(expected);
+  const auto got = ordered(evaluated);
+  ASSERT_EQ(got.size(), expected.size());
+  int evaluations = 0;
+  for (size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i], expected[i]) << "record " << i;
+    evaluations += got[i]["type"] == "eval";
+  }
+  EXPECT_EQ(evaluations, 2);
+  nlohmann::json last_actor, last_averaged;
+  for (const auto& j : evaluated) {
+    if (j["type"] == "eval") last_averaged = j;
+    if (j["type"] == "eval_actor") last_actor = j;
+  }
+  // the two actors drive differently, so the comparison above tells them apart
+  ASSERT_NE(last_averaged["eval/return"].get<double>(), last_actor["eval_actor/return"].get<double>());
+
+  EvalOptions e;
+  e.scenario = scenario_file;
+  e.episodes = 1;
+  e.progress = false;
+  e.checkpoint = dir + "/evaluated";
+  EXPECT_EQ(run_eval(e).summary.reward.mean, last_averaged["eval/return"].get<double>());
+  e.actor = true;
+  EXPECT_EQ(run_eval(e).summary.reward.mean, last_actor["eval_actor/return"].get<double>());
+  e.averaged_actor = true;
+  EXPECT_THROW(run_eval(e), InputError);  // two actors asked for
+  e.checkpoint = dir + "/scored";  // the actor is its evaluated policy: eval acts with it by default
+  e.actor = false;
+  e.averaged_actor = false;
+  EXPECT_EQ(run_eval(e).summary.reward.mean, last_actor["eval_actor/return"].get<double>());
+
+  auto refused = [&](const std::string& name, const std::string& cfg, const std::function<void(TrainOptions&)>& tweak) {
+    TrainOptions o;
+    o.agent = "dreamerv3";
+    o.scenario = scenario_file;
+    o.agent_config = cfg;
+    o.out = dir + "/" + name;
+    o.progress = false;
+    tweak(o);
+    EXPECT_THROW(run_train(o), InputError) << name;
+    EXPECT_FALSE(std::filesystem::exists(o.out + "/config.yaml")) << name;
+  };
+  refused("averaged-twice", dir + "/evaluated.yaml", [](TrainOptions& o) { o.eval_averaged = true; });
+  refused("actor-twice", dir + "/scored.yaml", [](TrainOptions& o) { o.eval_actor = true; });
+  std::ofstream(dir + "/no-average.yaml") << "evaluated_actor: averaged\n";
+  refused("no-average", dir + "/no-average.yaml", [](TrainOptions&) {});
+  std::ofstream(dir + "/unknown.yaml") << "actor_average_rate: 0.1\nevaluated_actor: mean\n";
+  refused("unknown", dir + "/unknown.yaml", [](TrainOptions&) {});
 }
 
 TEST(Train, StochasticEvaluationIsLoggedBesideTheDeterministicOne) {
