@@ -1,4 +1,4 @@
-# LIDAR-AD: configs/cpu/lidar-ad.yaml (delta 0.5) with terminal_weight 3 instead of 10, as
+# LIDAR-AD: configs/cpu/lidar-ad.yaml of sessions 9-18 (delta 0.5) with terminal_weight 3 instead of 10, as
 # dv3_norm_g99_tw3 (the end-of-route failure: off the road at RC 0.83-0.92, docs/learning-runs.md).
 deter: 128
 hidden: 64

@@ -1,4 +1,4 @@
-# configs/cpu/lidar-ad.yaml (the L1 LIDAR-AD recipe: delta 0.5, pathwise actor, terminal_weight 10) with
+# configs/cpu/lidar-ad.yaml of sessions 9-18 (the L1 LIDAR-AD recipe: delta 0.5, pathwise actor, terminal_weight 10) with
 # eps 0.2 in place of 0.02: |a| <= 0.8, |u| <= atanh(0.8) = 1.10, where tanh's slope is 1 - 0.8^2 = 0.36
 # (0.04 at eps 0.02). Session 15's L1 trial: L1 seed 2 of the recipe holds the throttle at the bound
 # (a = 0.98) on 95 % of its evaluation steps at 150k, where the explored residual (sigma <= 0.3 delta =

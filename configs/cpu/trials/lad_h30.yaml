@@ -1,4 +1,4 @@
-# configs/cpu/lidar-ad.yaml (the L1 LIDAR-AD recipe) with an imagination horizon of 30 steps (3 s) in place of
+# configs/cpu/lidar-ad.yaml of sessions 9-18 (the L1 LIDAR-AD recipe) with an imagination horizon of 30 steps (3 s) in place of
 # 15 (1.5 s). Session 15's L1 trial: on roundabout seed 2 the recipe (and lad_eps02) drives into the ring at
 # 70-80 km/h with the throttle at its bound and leaves it on the outside; at 80 km/h the 15 imagined steps
 # reach 33 m ahead, so the crash in the ring lies beyond the actor's imagination on most of the approach and

@@ -1,4 +1,4 @@
-# configs/cpu/lidar-ad.yaml (the L1 LIDAR-AD recipe: delta 0.5, eps 0.02, pathwise actor,
+# configs/cpu/lidar-ad.yaml of sessions 9-18 (the L1 LIDAR-AD recipe: delta 0.5, eps 0.02, pathwise actor,
 # terminal_weight 10) with the anti-windup clamp: RAWM's clamps of u and of the explored sample pass
 # the gradient only where it points back inside the bound. Session 16's L1 trial of session 15's lead:
 # with the straight-through clamps the recipe's seed 2 holds the throttle at its bound on 95 % of its

@@ -1,4 +1,4 @@
-# The delta sweep of issue 12: configs/cpu/lidar-ad.yaml (delta 0.25) with REINFORCE instead of the pathwise gradient (the noise stays at most 0.3 delta).
+# The delta sweep of issue 12: configs/cpu/lidar-ad.yaml of session 8 (delta 0.25) with REINFORCE instead of the pathwise gradient (the noise stays at most 0.3 delta).
 deter: 128
 hidden: 64
 units: 64

@@ -1,4 +1,4 @@
-# The delta sweep of issue 12: configs/cpu/lidar-ad.yaml with max_residual (delta) 0.5, pathwise actor gradient.
+# The delta sweep of issue 12: configs/cpu/lidar-ad.yaml of sessions 9-18 with max_residual (delta) 0.5, pathwise actor gradient.
 deter: 128
 hidden: 64
 units: 64

@@ -1,4 +1,4 @@
-# configs/cpu/lidar-ad.yaml (the L1 LIDAR-AD recipe: delta 0.5, pathwise actor, terminal_weight 10) with
+# configs/cpu/lidar-ad.yaml of sessions 9-18 (the L1 LIDAR-AD recipe: delta 0.5, pathwise actor, terminal_weight 10) with
 # replay_terminal_share 0.25 (2 of the 8 sequences of every batch end on a stored terminal step) for the
 # world-model losses only: replay_terminal_share_actor false starts imagination, and the value losses, from
 # the other 6 sequences alone.
