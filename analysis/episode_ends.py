@@ -8,7 +8,9 @@
 prints, as Markdown:
   - one row per episode: its termination, route completion (%), the SUMO lane its last pose lies
     nearest to (a name starting with ':' is a junction lane) and how far (m), the speed at the end
-    and the episode's peak speed (km/h), and, for an episode whose nearest lane is a ring lane of a
+    and the episode's peak speed (km/h), its peak heading error (degrees: the largest angle over its
+    steps between the ego's heading and the direction of the lane nearest to it; a car that weaves
+    across its lanes shows it even when it stays on the road), and, for an episode whose nearest lane is a ring lane of a
     roundabout (`O<k>_ring…` or its junction lanes `:O<k>_ring…`, the procedural maps' ring pieces),
     whether its last pose lies inside the ring's surface, on it or outside it, and its radial offset
     from the surface's middle (m, positive outwards; the surface is the ring's lanes with their widths);
@@ -18,6 +20,7 @@ prints, as Markdown:
     `lidar_ad.rawm`), so BOUND = 1 - eps - 0.001 counts the steps at its bound; the default 0.979
     is that of eps 0.02 and also counts DreamerV3's and SAC's saturated commands (|a| <= 1).
   - the share of steps that brake (acc < 0) and the median speed over all steps (km/h);
+  - the median and the largest of the episodes' peak heading errors (degrees);
   - with --max-residual DELTA (LIDAR-AD's `rawm.max_residual`) and a trace whose du columns are
     not all 0: the share of all steps with du_acc >= 0.98 DELTA (the throttle residual pinned at
     its bound) and, of the steps with the throttle at its bound, the share with du_acc >= 0.9 DELTA
@@ -39,7 +42,7 @@ import numpy as np
 from analysis.trace_figures import TraceError, csv_rows  # noqa: E402
 from analysis.trace_figures import net_lanes as read_lanes  # noqa: E402  (shapes and widths by lane id)
 
-REQUIRED = ("seed", "step", "x_m", "y_m", "speed_kmh", "acc", "steer", "route_completion", "termination")
+REQUIRED = ("seed", "step", "x_m", "y_m", "heading_rad", "speed_kmh", "acc", "steer", "route_completion", "termination")
 RING = re.compile(r"^:?O\d+_ring")
 
 
@@ -48,7 +51,7 @@ class EndsError(TraceError):
 
 
 def read_trace(path) -> Dict[int, dict]:
-    """Per seed: the steps' x, y (m), speed (km/h), acc, steer and du_acc (0 where the trace has no
+    """Per seed: the steps' x, y (m), heading (rad), speed (km/h), acc, steer and du_acc (0 where the trace has no
     du columns) as arrays in step order, and the last step's route completion (fraction) and
     termination."""
     rows: Dict[int, list] = {}
@@ -57,7 +60,7 @@ def read_trace(path) -> Dict[int, dict]:
             rows.setdefault(int(row["seed"]), []).append(
                 (float(row["step"]), float(row["x_m"]), float(row["y_m"]), float(row["speed_kmh"]),
                  float(row["acc"]), float(row["steer"]), float(row["route_completion"]), row["termination"],
-                 float(row["du_acc"]) if row.get("du_acc") not in (None, "") else 0.0))
+                 float(row["du_acc"]) if row.get("du_acc") not in (None, "") else 0.0, float(row["heading_rad"])))
         except (TypeError, ValueError):
             raise EndsError(f"{path}:{line}: expected numbers in "
                             f"{', '.join(c for c in REQUIRED if c != 'termination')} and du_acc") from None
@@ -69,7 +72,7 @@ def read_trace(path) -> Dict[int, dict]:
         cols = list(zip(*steps))
         out[seed] = {"x": np.array(cols[1]), "y": np.array(cols[2]), "speed": np.array(cols[3]),
                      "acc": np.array(cols[4]), "steer": np.array(cols[5]), "rc": cols[6][-1], "end": cols[7][-1],
-                     "du_acc": np.array(cols[8])}
+                     "du_acc": np.array(cols[8]), "heading": np.array(cols[9])}
     return out
 
 
@@ -82,6 +85,44 @@ def distance_to_polyline(p: np.ndarray, shape: np.ndarray) -> float:
     length2 = (d * d).sum(1)
     t = np.clip(((p - a) * d).sum(1) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
     return float(np.linalg.norm(a + t[:, None] * d - p, axis=1).min())
+
+
+class LaneSegments:
+    """Every lane's polyline pieces of a net in flat arrays, for nearest-lane queries on many points
+    at once: starts a [M, 2] and ends b [M, 2] (m), the lane index of each piece and its direction
+    (rad, counter-clockwise from +x). Lanes of a single point have no piece."""
+
+    def __init__(self, lanes: Dict[str, np.ndarray]):
+        self.ids = list(lanes)
+        a, b, owner = [], [], []
+        for i, shape in enumerate(lanes.values()):
+            if len(shape) >= 2:
+                a.append(shape[:-1])
+                b.append(shape[1:])
+                owner.append(np.full(len(shape) - 1, i))
+        self.a, self.b = np.concatenate(a), np.concatenate(b)
+        self.owner = np.concatenate(owner)
+        d = self.b - self.a
+        self.direction = np.arctan2(d[:, 1], d[:, 0])
+
+    def nearest_direction(self, points: np.ndarray) -> np.ndarray:
+        """The direction (rad) of the piece nearest to each of points [K, 2]: [K] (in chunks of 256
+        points, so that a long trace on a large net stays within a few tens of MB)."""
+        d = self.b - self.a
+        length2 = np.where((d * d).sum(1) > 0, (d * d).sum(1), 1.0)
+        out = np.empty(len(points))
+        for lo in range(0, len(points), 256):
+            rel = points[lo:lo + 256, None, :] - self.a[None, :, :]            # [k, M, 2]
+            t = np.clip((rel * d[None]).sum(2) / length2[None], 0.0, 1.0)      # [k, M]
+            gap = rel - t[:, :, None] * d[None]
+            out[lo:lo + 256] = self.direction[np.argmin((gap * gap).sum(2), axis=1)]
+        return out
+
+
+def peak_heading_error(x: np.ndarray, y: np.ndarray, heading: np.ndarray, segments: LaneSegments) -> float:
+    """The largest |heading - nearest lane direction| (rad, wrapped to [0, pi]) over an episode's steps."""
+    diff = heading - segments.nearest_direction(np.column_stack([x, y]))
+    return float(np.abs(np.angle(np.exp(1j * diff))).max())
 
 
 def nearest_lane(p: np.ndarray, lanes: Dict[str, np.ndarray]) -> (str, float):
@@ -135,7 +176,7 @@ def nets_of_scenario(scenario: str, seeds: List[int], lidarad: str) -> Dict[int,
 def episode_ends(episodes: Dict[int, dict], nets: Dict[int, str], bound: float,
                  max_residual: Optional[float] = None) -> dict:
     """The per-episode rows, the terminations by road, the commands' shares of steps at bound, the
-    braking share and median speed, and (with max_residual, the bound delta of LIDAR-AD's du, when
+    braking share and median speed, the median and largest peak heading error (rad), and (with max_residual, the bound delta of LIDAR-AD's du, when
     the trace's du_acc is not all 0) the residual's shares at its bound ("residual", else None)."""
     rows, by_road = [], Counter()
     lanes_cache: Dict[str, tuple] = {}
@@ -144,12 +185,14 @@ def episode_ends(episodes: Dict[int, dict], nets: Dict[int, str], bound: float,
         if seed not in nets:
             raise EndsError(f"no net for seed {seed} (give --scenario or --net {seed}=NET.xml)")
         if nets[seed] not in lanes_cache:
-            lanes_cache[nets[seed]] = read_lanes(nets[seed])
-        lanes, widths = lanes_cache[nets[seed]]
+            lanes, widths = read_lanes(nets[seed])
+            lanes_cache[nets[seed]] = (lanes, widths, LaneSegments(lanes))
+        lanes, widths, segments = lanes_cache[nets[seed]]
         p = np.array([e["x"][-1], e["y"][-1]])
         lane, dist = nearest_lane(p, lanes)
         rows.append({"seed": seed, "end": e["end"], "rc": e["rc"], "lane": lane, "distance": dist,
                      "speed_end": float(e["speed"][-1]), "speed_peak": float(e["speed"].max()),
+                     "heading_error_peak": peak_heading_error(e["x"], e["y"], e["heading"], segments),
                      "ring": ring_side(p, lanes, widths) if RING.match(lane) else None})
         by_road[(e["end"], road_of(lane))] += 1
     acc = np.concatenate([e["acc"] for e in episodes.values()])
@@ -165,7 +208,9 @@ def episode_ends(episodes: Dict[int, dict], nets: Dict[int, str], bound: float,
         residual = {"pinned": float((du_acc >= 0.98 * max_residual).mean()),
                     "pushing_at_throttle_bound": float(pushing[throttle_at_bound].mean())
                     if throttle_at_bound.any() else None}
+    peaks = np.array([r["heading_error_peak"] for r in rows])
     return {"rows": rows, "by_road": by_road, "at_bound": at_bound, "steps": int(acc.size),
+            "heading_error_peak": {"median": float(np.median(peaks)), "max": float(peaks.max())},
             "braking": float((acc < 0.0).mean()), "median_speed": float(np.median(speed)), "residual": residual}
 
 
@@ -204,11 +249,13 @@ def main(argv=None) -> int:
         print(f"analysis.episode_ends: {err}", file=sys.stderr)
         return 2
     ring = any(r["ring"] for r in out["rows"])
-    print("| seed | end | RC % | nearest lane | distance m | speed at end km/h | peak km/h |" + (" ring |" if ring else ""))
-    print("|---:|---|---:|---|---:|---:|---:|" + ("---|" if ring else ""))
+    print("| seed | end | RC % | nearest lane | distance m | speed at end km/h | peak km/h | peak heading error ° |"
+          + (" ring |" if ring else ""))
+    print("|---:|---|---:|---|---:|---:|---:|---:|" + ("---|" if ring else ""))
     for r in out["rows"]:
         print(f"| {r['seed']} | {r['end']} | {100 * r['rc']:.1f} | `{r['lane']}` | {r['distance']:.1f} | "
-              f"{r['speed_end']:.1f} | {r['speed_peak']:.1f} |" + (f" {r['ring'] or ''} |" if ring else ""))
+              f"{r['speed_end']:.1f} | {r['speed_peak']:.1f} | {np.degrees(r['heading_error_peak']):.1f} |"
+              + (f" {r['ring'] or ''} |" if ring else ""))
     print()
     print("| end | road | episodes |")
     print("|---|---|---:|")
@@ -219,6 +266,8 @@ def main(argv=None) -> int:
     print(f"steps at the bound ({a.bound:g}) of {out['steps']}: throttle {100 * b['throttle']:.1f} %, "
           f"brake {100 * b['brake']:.1f} %, steering {100 * b['steer']:.1f} %")
     print(f"braking (acc < 0) on {100 * out['braking']:.1f} % of the steps; median speed {out['median_speed']:.1f} km/h")
+    h = out["heading_error_peak"]
+    print(f"peak heading error per episode: median {np.degrees(h['median']):.1f}°, largest {np.degrees(h['max']):.1f}°")
     res = out["residual"]
     if res is not None:
         share = res["pushing_at_throttle_bound"]

@@ -2,7 +2,8 @@
 for an evaluation seed), hand-made episodes that end on a ring lane, at the ring's centre, beyond
 its outer lane and on the first block are matched to the right lane and ring side; the commands'
 time at their bound, the braking share, the median speed and the throttle residual's shares at its
-bound are counted exactly; bad traces and nets are refused with file:line."""
+bound are counted exactly; on a real straight-road net, the peak heading error against the lanes'
+direction is found; bad traces and nets are refused with file:line."""
 import os
 import subprocess
 import sys
@@ -22,12 +23,14 @@ HEADER = "seed,step,x_m,y_m,heading_rad,speed_kmh,acc,steer,reward,route_complet
 
 
 def write_trace(path: Path, episodes):
-    """episodes: (seed, [(x, y, speed, acc, steer)], rc, termination) -> a trace of the eval format."""
+    """episodes: (seed, [(x, y, speed, acc, steer[, heading])], rc, termination) -> a trace of the eval
+    format (heading 0 where a step gives none)."""
     lines = [HEADER]
     for seed, steps, rc, end in episodes:
-        for k, (x, y, v, acc, steer) in enumerate(steps, 1):
+        for k, (x, y, v, acc, steer, *heading) in enumerate(steps, 1):
             last = k == len(steps)
-            lines.append(f"{seed},{k},{x},{y},0,{v},{acc},{steer},0,{rc if last else 0},0,{end if last else 'none'}\n")
+            lines.append(f"{seed},{k},{x},{y},{heading[0] if heading else 0},{v},{acc},{steer},0,"
+                         f"{rc if last else 0},0,{end if last else 'none'}\n")
     path.write_text("".join(lines))
 
 
@@ -131,7 +134,8 @@ class RoundaboutNet(unittest.TestCase):
                                 *[f"--net={s}={nets[10000]}" for s in (1, 2, 3, 4)]],
                                cwd=SOURCE_DIR, capture_output=True, text=True, env=env)
             self.assertEqual(r.returncode, 0, r.stderr)
-            self.assertIn(f"| 1 | crash_vehicle | 50.0 | `{outer}` | 0.0 | 40.0 | 40.0 | {rows[1]['ring']} |", r.stdout)
+            self.assertIn(f"| 1 | crash_vehicle | 50.0 | `{outer}` | 0.0 | 40.0 | 40.0 | "
+                          f"{np.degrees(rows[1]['heading_error_peak']):.1f} | {rows[1]['ring']} |", r.stdout)
             self.assertIn(f"| 4 | out_of_road | 5.0 | `{first}` |", r.stdout)
             self.assertIn("of 20: throttle 40.0 %, brake 20.0 %, steering 20.0 %", r.stdout)
             # 4 of 20 steps brake (acc -1.0); the speeds 10..13 (x4) and 40, 30, 70, 20 have median 12
@@ -167,3 +171,36 @@ class RoundaboutNet(unittest.TestCase):
                                 "--max-residual", "0"], cwd=SOURCE_DIR, capture_output=True, text=True, env=env)
             self.assertEqual(r.returncode, 2)
             self.assertIn("--max-residual must be > 0", r.stderr)
+
+
+@unittest.skipUnless(Path(LIDARAD_BIN).is_file(), f"{LIDARAD_BIN} not built")
+class StraightNet(unittest.TestCase):
+    def test_peak_heading_error_is_measured_against_the_lanes(self):
+        env = dict(os.environ, SUMO_HOME=os.environ.get("SUMO_HOME", "/usr/share/sumo"))
+        nets = ee.nets_of_scenario(str(SOURCE_DIR / "scenarios" / "straight.yaml"), [10000], LIDARAD_BIN)
+        lanes, _ = ee.read_lanes(nets[10000])
+        # a point in the middle of the longest non-junction lane, and that lane's direction there
+        lane = max((lid for lid in lanes if not lid.startswith(":")),
+                   key=lambda lid: np.linalg.norm(np.diff(lanes[lid], axis=0), axis=1).sum())
+        shape = lanes[lane]
+        k = len(shape) // 2 - 1 if len(shape) > 2 else 0
+        p = 0.5 * (shape[k] + shape[k + 1])
+        along = shape[k + 1] - shape[k]
+        direction = float(np.arctan2(along[1], along[0]))
+        # headings relative to the lane: +0.1, -0.3 (the peak), +0.25 and a full turn + 0.05 (wrapped)
+        steps = [(*p, 30.0, 0.5, 0.0, direction + dh) for dh in (0.1, -0.3, 0.25, 2 * np.pi + 0.05)]
+        still = [(*p, 30.0, 0.5, 0.0, direction)] * 3
+        with tempfile.TemporaryDirectory() as d:
+            trace = Path(d) / "trace.csv"
+            write_trace(trace, [(1, steps, 0.9, "success"), (2, still, 0.9, "success")])
+            out = ee.episode_ends(ee.read_trace(trace), {1: nets[10000], 2: nets[10000]}, 0.979)
+            rows = {r["seed"]: r for r in out["rows"]}
+            self.assertAlmostEqual(rows[1]["heading_error_peak"], 0.3, places=6)
+            self.assertAlmostEqual(rows[2]["heading_error_peak"], 0.0, places=6)
+            self.assertAlmostEqual(out["heading_error_peak"]["median"], 0.15, places=6)
+            self.assertAlmostEqual(out["heading_error_peak"]["max"], 0.3, places=6)
+            r = subprocess.run([sys.executable, "-m", "analysis.episode_ends", str(trace), f"--net=1={nets[10000]}",
+                                f"--net=2={nets[10000]}"], cwd=SOURCE_DIR, capture_output=True, text=True, env=env)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("| 17.2 |", r.stdout)
+            self.assertIn("peak heading error per episode: median 8.6°, largest 17.2°", r.stdout)
