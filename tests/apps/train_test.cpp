@@ -166,6 +166,11 @@ TEST(Train, KeepEvalCheckpointsStoresTheAgentOfEveryEvaluation) {
   EXPECT_EQ(steps_kept, 2);
 }
 
+// The agent options of tiny_dreamer_run's tests: a DreamerV3 small enough to train in seconds (YAML,
+// one key per line, so that a test can append its own keys).
+const std::string kTinyDreamerYaml =
+    "deter: 32\nhidden: 32\nunits: 32\nbatch: 4\nlength: 16\ntrain_ratio: 64\noptimizer: {lr: 3.0e-4, warmup: 10}\n";
+
 // A 400-step DreamerV3 run with agent options `cfg` on `scenario` (seed 7, an evaluation of one
 // episode every 200 steps, a record every 100; `tweak` changes the options) into `out`: its
 // metrics.jsonl records without the timings, which are the machine's.
@@ -204,8 +209,7 @@ TEST(Train, WritingCheckpointsDoesNotChangeTheRun) {
   const std::string dir = testing::temp_dir("train-ck-inert");
   const std::string scenario_file = short_straight_scenario(dir, "straight-50", 50);
   const std::string cfg = dir + "/dreamerv3.yaml";
-  std::ofstream(cfg) << "deter: 32\nhidden: 32\nunits: 32\nbatch: 4\nlength: 16\ntrain_ratio: 64\n"
-                        "optimizer: {lr: 3.0e-4, warmup: 10}\n";
+  std::ofstream(cfg) << kTinyDreamerYaml;
   auto run = [&](const std::string& name, int64_t checkpoint_every) {
     return tiny_dreamer_run(dir + "/" + name, scenario_file, cfg, [&](TrainOptions& o) { o.checkpoint_every = checkpoint_every; });
   };
@@ -266,8 +270,7 @@ TEST(Train, StopSignalWritesACheckpointWithoutEvaluatingFirst) {
 TEST(Train, AveragedActorEvaluationIsLoggedAndLeavesTheRunUnchanged) {
   const std::string dir = testing::temp_dir("train-averaged");
   const std::string scenario_file = short_straight_scenario(dir, "straight-50", 50);
-  const std::string base = "deter: 32\nhidden: 32\nunits: 32\nbatch: 4\nlength: 16\ntrain_ratio: 64\n"
-                           "optimizer: {lr: 3.0e-4, warmup: 10}\n";
+  const std::string base = kTinyDreamerYaml;
   std::ofstream(dir + "/plain.yaml") << base;
   std::ofstream(dir + "/averaged.yaml") << base << "actor_average_rate: 0.1\n";
   auto run = [&](const std::string& name, bool averaged) {
@@ -315,8 +318,7 @@ TEST(Train, AveragedActorEvaluationIsLoggedAndLeavesTheRunUnchanged) {
 TEST(Train, EvaluatedAveragedActorIsTheProtocolsPolicy) {
   const std::string dir = testing::temp_dir("train-evaluated-averaged");
   const std::string scenario_file = short_straight_scenario(dir, "straight-50", 50);
-  const std::string base = "deter: 32\nhidden: 32\nunits: 32\nbatch: 4\nlength: 16\ntrain_ratio: 64\n"
-                           "optimizer: {lr: 3.0e-4, warmup: 10}\nactor_average_rate: 0.1\n";
+  const std::string base = kTinyDreamerYaml + "actor_average_rate: 0.1\n";
   std::ofstream(dir + "/scored.yaml") << base;
   std::ofstream(dir + "/evaluated.yaml") << base << "evaluated_actor: averaged\n";
   const auto scored = tiny_dreamer_run(dir + "/scored", scenario_file, dir + "/scored.yaml",
