@@ -9,11 +9,12 @@ prints, as Markdown:
   - one row per episode: its termination, route completion (%), the SUMO lane its last pose lies
     nearest to (a name starting with ':' is a junction lane) and how far (m), the speed at the end
     and the episode's peak speed (km/h), its peak heading error (degrees: the largest angle over its
-    steps between the ego's heading and the direction of the lane nearest to it; a car that weaves
-    across its lanes shows it even when it stays on the road), and, for an episode whose nearest lane is a ring lane of a
-    roundabout (`O<k>_ring…` or its junction lanes `:O<k>_ring…`, the procedural maps' ring pieces),
-    whether its last pose lies inside the ring's surface, on it or outside it, and its radial offset
-    from the surface's middle (m, positive outwards; the surface is the ring's lanes with their widths);
+    steps between the ego's heading and the direction of the lane piece nearest to it; a car that
+    weaves across its lanes shows it even when it stays on the road), and, for an episode whose
+    nearest lane is a ring lane of a roundabout (`O<k>_ring…` or its junction lanes `:O<k>_ring…`,
+    the procedural maps' ring pieces), whether its last pose lies inside the ring's surface, on it
+    or outside it, and its radial offset from the surface's middle (m, positive outwards; the
+    surface is the ring's lanes with their widths);
   - the terminations by the road they happen on (the lane name without its lane index);
   - the commands' time at their bound: the share of all steps with throttle >= BOUND, throttle
     <= -BOUND and |steer| >= BOUND. LIDAR-AD's actions are bounded by |a| <= 1 - eps (eps of
@@ -42,7 +43,8 @@ import numpy as np
 from analysis.trace_figures import TraceError, csv_rows  # noqa: E402
 from analysis.trace_figures import net_lanes as read_lanes  # noqa: E402  (shapes and widths by lane id)
 
-REQUIRED = ("seed", "step", "x_m", "y_m", "heading_rad", "speed_kmh", "acc", "steer", "route_completion", "termination")
+REQUIRED = ("seed", "step", "x_m", "y_m", "heading_rad", "speed_kmh", "acc", "steer", "route_completion",
+            "termination")
 RING = re.compile(r"^:?O\d+_ring")
 
 
@@ -51,16 +53,17 @@ class EndsError(TraceError):
 
 
 def read_trace(path) -> Dict[int, dict]:
-    """Per seed: the steps' x, y (m), heading (rad), speed (km/h), acc, steer and du_acc (0 where the trace has no
-    du columns) as arrays in step order, and the last step's route completion (fraction) and
-    termination."""
+    """Per seed: the steps' x, y (m), heading (rad), speed (km/h), acc, steer and du_acc (0 where the
+    trace has no du columns) as arrays in step order, and the last step's route completion (fraction)
+    and termination."""
     rows: Dict[int, list] = {}
     for line, row in csv_rows(path, REQUIRED, "trace", "--trace"):
         try:
             rows.setdefault(int(row["seed"]), []).append(
                 (float(row["step"]), float(row["x_m"]), float(row["y_m"]), float(row["speed_kmh"]),
                  float(row["acc"]), float(row["steer"]), float(row["route_completion"]), row["termination"],
-                 float(row["du_acc"]) if row.get("du_acc") not in (None, "") else 0.0, float(row["heading_rad"])))
+                 float(row["du_acc"]) if row.get("du_acc") not in (None, "") else 0.0,
+                 float(row["heading_rad"])))
         except (TypeError, ValueError):
             raise EndsError(f"{path}:{line}: expected numbers in "
                             f"{', '.join(c for c in REQUIRED if c != 'termination')} and du_acc") from None
@@ -88,20 +91,16 @@ def distance_to_polyline(p: np.ndarray, shape: np.ndarray) -> float:
 
 
 class LaneSegments:
-    """Every lane's polyline pieces of a net in flat arrays, for nearest-lane queries on many points
-    at once: starts a [M, 2] and ends b [M, 2] (m), the lane index of each piece and its direction
-    (rad, counter-clockwise from +x). Lanes of a single point have no piece."""
+    """Every lane's polyline pieces of a net in flat arrays, for nearest-piece queries on many points
+    at once: starts a [M, 2] and ends b [M, 2] (m) and each piece's direction (rad, counter-clockwise
+    from +x). Lanes of a single point have no piece."""
 
     def __init__(self, lanes: Dict[str, np.ndarray]):
-        self.ids = list(lanes)
-        a, b, owner = [], [], []
-        for i, shape in enumerate(lanes.values()):
-            if len(shape) >= 2:
-                a.append(shape[:-1])
-                b.append(shape[1:])
-                owner.append(np.full(len(shape) - 1, i))
-        self.a, self.b = np.concatenate(a), np.concatenate(b)
-        self.owner = np.concatenate(owner)
+        pieces = [(shape[:-1], shape[1:]) for shape in lanes.values() if len(shape) >= 2]
+        if not pieces:
+            raise EndsError("the net has no lane of two or more points")
+        self.a = np.concatenate([a for a, _ in pieces])
+        self.b = np.concatenate([b for _, b in pieces])
         d = self.b - self.a
         self.direction = np.arctan2(d[:, 1], d[:, 0])
 
@@ -176,8 +175,9 @@ def nets_of_scenario(scenario: str, seeds: List[int], lidarad: str) -> Dict[int,
 def episode_ends(episodes: Dict[int, dict], nets: Dict[int, str], bound: float,
                  max_residual: Optional[float] = None) -> dict:
     """The per-episode rows, the terminations by road, the commands' shares of steps at bound, the
-    braking share and median speed, the median and largest peak heading error (rad), and (with max_residual, the bound delta of LIDAR-AD's du, when
-    the trace's du_acc is not all 0) the residual's shares at its bound ("residual", else None)."""
+    braking share and median speed, the median and largest peak heading error (rad), and (with
+    max_residual, the bound delta of LIDAR-AD's du, when the trace's du_acc is not all 0) the
+    residual's shares at its bound ("residual", else None)."""
     rows, by_road = [], Counter()
     lanes_cache: Dict[str, tuple] = {}
     for seed in sorted(episodes):
@@ -267,7 +267,8 @@ def main(argv=None) -> int:
           f"brake {100 * b['brake']:.1f} %, steering {100 * b['steer']:.1f} %")
     print(f"braking (acc < 0) on {100 * out['braking']:.1f} % of the steps; median speed {out['median_speed']:.1f} km/h")
     h = out["heading_error_peak"]
-    print(f"peak heading error per episode: median {np.degrees(h['median']):.1f}°, largest {np.degrees(h['max']):.1f}°")
+    print(f"peak heading error per episode: median {np.degrees(h['median']):.1f}°, "
+          f"largest {np.degrees(h['max']):.1f}°")
     res = out["residual"]
     if res is not None:
         share = res["pushing_at_throttle_bound"]
