@@ -79,53 +79,54 @@ def read_trace(path) -> Dict[int, dict]:
     return out
 
 
-def distance_to_polyline(p: np.ndarray, shape: np.ndarray) -> float:
-    """Shortest distance (m) from point p [2] to the polyline shape [N, 2]."""
-    if len(shape) == 1:
-        return float(np.linalg.norm(p - shape[0]))
-    a, b = shape[:-1], shape[1:]
-    d = b - a
-    length2 = (d * d).sum(1)
-    t = np.clip(((p - a) * d).sum(1) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
-    return float(np.linalg.norm(a + t[:, None] * d - p, axis=1).min())
-
-
 class LaneSegments:
     """Every lane's polyline pieces of a net in flat arrays, for nearest-piece queries on many points
-    at once: starts a [M, 2] and ends b [M, 2] (m) and each piece's direction (rad, counter-clockwise
-    from +x). Lanes of a single point have no piece."""
+    at once: starts a [M, 2] and ends b [M, 2] (m), the lane of each piece (an index into ids) and
+    its direction (rad, counter-clockwise from +x). A lane of a single point is one piece of length
+    0 (direction 0)."""
 
     def __init__(self, lanes: Dict[str, np.ndarray]):
-        pieces = [(shape[:-1], shape[1:]) for shape in lanes.values() if len(shape) >= 2]
-        if not pieces:
-            raise EndsError("the net has no lane of two or more points")
+        if not lanes:
+            raise EndsError("the net has no lanes")
+        self.ids = list(lanes)
+        pieces = [(shape[:-1], shape[1:]) if len(shape) >= 2 else (shape, shape) for shape in lanes.values()]
         self.a = np.concatenate([a for a, _ in pieces])
         self.b = np.concatenate([b for _, b in pieces])
+        self.owner = np.concatenate([np.full(len(a), i) for i, (a, _) in enumerate(pieces)])
         d = self.b - self.a
         self.direction = np.arctan2(d[:, 1], d[:, 0])
 
-    def nearest_direction(self, points: np.ndarray) -> np.ndarray:
-        """The direction (rad) of the piece nearest to each of points [K, 2]: [K] (in chunks of 256
-        points, so that a long trace on a large net stays within a few tens of MB)."""
+    def nearest(self, points: np.ndarray) -> (np.ndarray, np.ndarray):
+        """For each of points [K, 2]: the index of its nearest piece [K] (the first of equals) and the
+        distance to it (m) [K]. In chunks of 256 points, so that a long trace on a large net stays
+        within a few tens of MB."""
         d = self.b - self.a
         length2 = np.where((d * d).sum(1) > 0, (d * d).sum(1), 1.0)
-        out = np.empty(len(points))
+        piece, dist = np.empty(len(points), dtype=int), np.empty(len(points))
         for lo in range(0, len(points), 256):
             rel = points[lo:lo + 256, None, :] - self.a[None, :, :]            # [k, M, 2]
             t = np.clip((rel * d[None]).sum(2) / length2[None], 0.0, 1.0)      # [k, M]
-            gap = rel - t[:, :, None] * d[None]
-            out[lo:lo + 256] = self.direction[np.argmin((gap * gap).sum(2), axis=1)]
-        return out
+            gap2 = ((rel - t[:, :, None] * d[None]) ** 2).sum(2)
+            piece[lo:lo + 256] = np.argmin(gap2, axis=1)
+            dist[lo:lo + 256] = np.sqrt(gap2[np.arange(len(gap2)), piece[lo:lo + 256]])
+        return piece, dist
+
+    def nearest_lane(self, p: np.ndarray) -> (str, float):
+        """The lane nearest to point p [2] and the distance to it (m)."""
+        piece, dist = self.nearest(p[None, :])
+        return self.ids[self.owner[piece[0]]], float(dist[0])
+
+
+def distance_to_polyline(p: np.ndarray, shape: np.ndarray) -> float:
+    """Shortest distance (m) from point p [2] to the polyline shape [N, 2]."""
+    return LaneSegments({"": shape}).nearest_lane(p)[1]
 
 
 def peak_heading_error(x: np.ndarray, y: np.ndarray, heading: np.ndarray, segments: LaneSegments) -> float:
     """The largest |heading - nearest lane direction| (rad, wrapped to [0, pi]) over an episode's steps."""
-    diff = heading - segments.nearest_direction(np.column_stack([x, y]))
+    piece, _ = segments.nearest(np.column_stack([x, y]))
+    diff = heading - segments.direction[piece]
     return float(np.abs(np.angle(np.exp(1j * diff))).max())
-
-
-def nearest_lane(p: np.ndarray, lanes: Dict[str, np.ndarray]) -> (str, float):
-    return min(((lid, distance_to_polyline(p, shape)) for lid, shape in lanes.items()), key=lambda x: x[1])
 
 
 def ring_side(p: np.ndarray, lanes: Dict[str, np.ndarray], widths: Dict[str, float]) -> Optional[str]:
@@ -189,7 +190,7 @@ def episode_ends(episodes: Dict[int, dict], nets: Dict[int, str], bound: float,
             lanes_cache[nets[seed]] = (lanes, widths, LaneSegments(lanes))
         lanes, widths, segments = lanes_cache[nets[seed]]
         p = np.array([e["x"][-1], e["y"][-1]])
-        lane, dist = nearest_lane(p, lanes)
+        lane, dist = segments.nearest_lane(p)
         rows.append({"seed": seed, "end": e["end"], "rc": e["rc"], "lane": lane, "distance": dist,
                      "speed_end": float(e["speed"][-1]), "speed_peak": float(e["speed"].max()),
                      "heading_error_peak": peak_heading_error(e["x"], e["y"], e["heading"], segments),
