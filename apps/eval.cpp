@@ -17,6 +17,7 @@
 #include "apps/run_dir.h"
 #include "apps/scenario_loader.h"
 #include "core/error.h"
+#include "core/yaml_number.h"
 #include "model/agent.h"
 
 namespace lidarad::apps {
@@ -271,7 +272,7 @@ EvalResult run_eval(const EvalOptions& o) {
   config["command"] = "eval";
   config["policy"] = policy->name();
   config["scenario"] = spec.file;
-  config["density"] = spec.density;
+  config["density"] = YAML::Node(shortest_double(spec.density));  // 0.1, not 0.10000000000000001
   config["backend"] = cosim::to_string(o.env.backend);
   config["checkpoint"] = o.checkpoint;
   config["stochastic"] = o.stochastic;

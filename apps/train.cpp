@@ -25,6 +25,7 @@
 #include "apps/run_dir.h"
 #include "apps/scenario_loader.h"
 #include "core/error.h"
+#include "core/yaml_number.h"
 
 namespace lidarad::apps {
 namespace {
@@ -218,7 +219,7 @@ TrainResult run_train(const TrainOptions& given) {
     stored_options.scenario = fs::absolute(o.scenario).string();
     config["train"] = options_to_yaml(stored_options);
     config["scenario"]["name"] = spec.name;
-    config["scenario"]["density"] = spec.density;
+    config["scenario"]["density"] = YAML::Node(shortest_double(spec.density));  // 0.1, not 0.10000000000000001
     config["scenario"]["horizon"] = spec.horizon;
     config["agent"] = resolved;
     std::ostringstream ys;

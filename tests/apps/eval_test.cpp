@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "apps/agent_factory.h"
 #include "apps/agent_policy.h"
@@ -52,7 +53,10 @@ TEST(Eval, WritesConfigEpisodesAndSummary) {
   const auto j = nlohmann::json::parse(js);
   EXPECT_EQ(j["episodes"], 2);
   EXPECT_NEAR(j["reward"]["mean"].get<double>(), r.summary.reward.mean, 1e-9);
-  EXPECT_TRUE(std::filesystem::exists(out + "/config.yaml"));
+  ASSERT_TRUE(std::filesystem::exists(out + "/config.yaml"));
+  // the density prints as given (--density 0.1), not as its 17-digit double
+  const YAML::Node config = YAML::LoadFile(out + "/config.yaml");
+  EXPECT_EQ(config["density"].Scalar(), "0.1");
   // a second evaluation into the same directory is refused
   EXPECT_THROW(run_eval(options(out)), InputError);
 }

@@ -72,7 +72,11 @@ TEST(Train, RunsCheckpointsAndResumes) {
   EXPECT_EQ(a.env_steps, 300);
   EXPECT_FALSE(a.interrupted);
   EXPECT_GE(a.updates, 190);  // one gradient step per env step after the 100 warm-up steps
-  EXPECT_TRUE(std::filesystem::exists(o.out + "/config.yaml"));
+  ASSERT_TRUE(std::filesystem::exists(o.out + "/config.yaml"));
+  // both densities print as given (0.1), not as the 17-digit double 0.10000000000000001
+  const YAML::Node config = YAML::LoadFile(o.out + "/config.yaml");
+  EXPECT_EQ(config["train"]["density"].Scalar(), "0.1");
+  EXPECT_EQ(config["scenario"]["density"].Scalar(), "0.1");
   EXPECT_TRUE(std::filesystem::exists(o.out + "/checkpoints/latest"));
   std::ifstream latest(o.out + "/checkpoints/latest");
   std::string name;
