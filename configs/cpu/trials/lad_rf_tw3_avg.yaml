@@ -3,8 +3,8 @@
 # evaluated policy, and without the three later changes (the inward clamp, the applied residual, the
 # terminal share) that session 20's trials/lad_rf_tw3_tshare.yaml added to it and that stood still to
 # 28k. Session 21 saw the recipe's actor stop at the road's edge, pointed off the road, at 7.7k and
-# 10.8k (it steers off within 30 steps of the start): does this one steer sooner, and does the
-# averaged actor hold the road after it? Session 21, L0 seeds 1 and 2: >= 90 % at 10.3k on both (the
+# 10.8k (it turns 23-43 degrees off the lane within ~60 steps of the start): does this one steer
+# sooner, and does the averaged actor hold the road after it? Session 21, L0 seeds 1 and 2: >= 90 % at 10.3k on both (the
 # recipe: 25.1k / 27.6k), AS above 10 km/h after 10k, then one lost evaluation per seed (75 % at
 # 27.6k, 0 % at 35.1k), 95-100 % at all the others to 60k. L1 not measured.
 deter: 128
