@@ -93,15 +93,15 @@ class LaneSegments:
         self.a = np.concatenate([a for a, _ in pieces])
         self.b = np.concatenate([b for _, b in pieces])
         self.owner = np.concatenate([np.full(len(a), i) for i, (a, _) in enumerate(pieces)])
-        d = self.b - self.a
-        self.direction = np.arctan2(d[:, 1], d[:, 0])
+        self.d = self.b - self.a                                                # [M, 2]
+        self.length2 = np.where((self.d ** 2).sum(1) > 0, (self.d ** 2).sum(1), 1.0)  # [M], 1 for a point
+        self.direction = np.arctan2(self.d[:, 1], self.d[:, 0])
 
     def nearest(self, points: np.ndarray) -> (np.ndarray, np.ndarray):
         """For each of points [K, 2]: the index of its nearest piece [K] (the first of equals) and the
         distance to it (m) [K]. In chunks of 256 points, so that a long trace on a large net stays
         within a few tens of MB."""
-        d = self.b - self.a
-        length2 = np.where((d * d).sum(1) > 0, (d * d).sum(1), 1.0)
+        d, length2 = self.d, self.length2
         piece, dist = np.empty(len(points), dtype=int), np.empty(len(points))
         for lo in range(0, len(points), 256):
             rel = points[lo:lo + 256, None, :] - self.a[None, :, :]            # [k, M, 2]
@@ -122,9 +122,9 @@ def distance_to_polyline(p: np.ndarray, shape: np.ndarray) -> float:
     return LaneSegments({"": shape}).nearest_lane(p)[1]
 
 
-def peak_heading_error(x: np.ndarray, y: np.ndarray, heading: np.ndarray, segments: LaneSegments) -> float:
-    """The largest |heading - nearest lane direction| (rad, wrapped to [0, pi]) over an episode's steps."""
-    piece, _ = segments.nearest(np.column_stack([x, y]))
+def peak_heading_error(heading: np.ndarray, piece: np.ndarray, segments: LaneSegments) -> float:
+    """The largest |heading - direction of the nearest piece| (rad, wrapped to [0, pi]) over an
+    episode's steps, given each step's nearest piece (LaneSegments.nearest)."""
     diff = heading - segments.direction[piece]
     return float(np.abs(np.angle(np.exp(1j * diff))).max())
 
@@ -190,10 +190,12 @@ def episode_ends(episodes: Dict[int, dict], nets: Dict[int, str], bound: float,
             lanes_cache[nets[seed]] = (lanes, widths, LaneSegments(lanes))
         lanes, widths, segments = lanes_cache[nets[seed]]
         p = np.array([e["x"][-1], e["y"][-1]])
-        lane, dist = segments.nearest_lane(p)
+        # one nearest-piece query for every step: the last one gives the lane the episode ends nearest
+        piece, piece_dist = segments.nearest(np.column_stack([e["x"], e["y"]]))
+        lane, dist = segments.ids[segments.owner[piece[-1]]], float(piece_dist[-1])
         rows.append({"seed": seed, "end": e["end"], "rc": e["rc"], "lane": lane, "distance": dist,
                      "speed_end": float(e["speed"][-1]), "speed_peak": float(e["speed"].max()),
-                     "heading_error_peak": peak_heading_error(e["x"], e["y"], e["heading"], segments),
+                     "heading_error_peak": peak_heading_error(e["heading"], piece, segments),
                      "ring": ring_side(p, lanes, widths) if RING.match(lane) else None})
         by_road[(e["end"], road_of(lane))] += 1
     acc = np.concatenate([e["acc"] for e in episodes.values()])
