@@ -3,7 +3,7 @@
 // ../shared/peer-bench/sac_update_bench.py (a CleanRL-shaped PyTorch SAC on the same CPU).
 //
 // Usage: bench_model_sac_update [--updates 300] [--rounds 5] [--batch 256] [--threads N] [--blas-threads N]
-//        [--profile trace.json]
+//        [--compute-dtype float32|bfloat16] [--profile trace.json]
 // Each round times --updates gradient steps after the warm-up; the program prints every round and
 // the median. Run with OMP_NUM_THREADS / OPENBLAS_NUM_THREADS / OPENBLAS_CORETYPE set deliberately;
 // it prints them.
@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   app.add_option("--updates", updates, "gradient steps per timed round")->check(CLI::PositiveNumber);
   app.add_option("--rounds", rounds, "timed rounds (after one warm-up round of 20 steps)")->check(CLI::PositiveNumber);
   app.add_option("--batch", o.batch_size, "transitions per gradient step");
+  app.add_option("--compute-dtype", o.compute_dtype, "dtype of the networks' matrix products (SacOptions::compute_dtype)")
+      ->check(CLI::IsMember({"float32", "bfloat16"}));
   app.add_option("--threads", threads, "LibTorch intra-op threads (torch::set_num_threads)")->check(CLI::PositiveNumber);
   app.add_option("--blas-threads", blas_threads, "OpenBLAS threads (0: as --threads, as lidarad does)");
   app.add_option("--profile", profile, "write a chrome trace of 20 extra gradient steps to this file");
@@ -56,9 +58,9 @@ int main(int argc, char** argv) {
               "torch threads %d; --blas-threads %d\n",
               env_or("OMP_NUM_THREADS"), env_or("OPENBLAS_NUM_THREADS"), env_or("OPENBLAS_CORETYPE"),
               env_or("OMP_WAIT_POLICY"), torch::get_num_threads(), blas_threads);
-  std::printf("size: hidden %lld x %zu, batch %lld, obs %d, action %d\n",
+  std::printf("size: hidden %lld x %zu, batch %lld, obs %d, action %d; compute dtype %s\n",
               static_cast<long long>(o.hidden_sizes.front()), o.hidden_sizes.size(),
-              static_cast<long long>(o.batch_size), spec.dim(), spec.action_dim);
+              static_cast<long long>(o.batch_size), spec.dim(), spec.action_dim, o.compute_dtype.c_str());
   std::vector<double> rates;
   for (int r = 0; r < rounds; ++r) {
     int64_t done = 0;

@@ -33,13 +33,79 @@ MlpImpl::MlpImpl(int64_t in_dim, const std::vector<int64_t>& hidden, int64_t out
   }
 }
 
+torch::ScalarType parse_compute_dtype(const std::string& name) {
+  if (name == "float32") return torch::kFloat32;
+  if (name == "bfloat16") return torch::kBFloat16;
+  throw std::invalid_argument("unknown compute dtype '" + name + "' (expected float32 or bfloat16)");
+}
+
+void MlpImpl::set_compute_dtype(torch::ScalarType dtype) {
+  if (dtype != torch::kFloat32 && dtype != torch::kBFloat16)
+    throw std::invalid_argument("Mlp: the compute dtype must be float32 or bfloat16");
+  compute_dtype_ = dtype;
+}
+
+namespace {
+
+// y = x W^T + b with x in bfloat16 and W, b float32 parameters of which `w16` / `b16` are bfloat16
+// copies: the products run in bfloat16 (forward and backward) and W's and b's gradients come back
+// in float32. Written as a custom function with cached copies rather than as
+// `linear(x, W.to(bf16), b.to(bf16))` because LibTorch 1.13's float32 -> bfloat16 casts, made on
+// every forward, ate the whole gain: bench_model_sac_update ran 82-91 updates/s that way against
+// 81-97 in float32 and 109-116 with the copies made once per parameter update
+// (MlpImpl::low_precision_copy), side by side on 2026-12-25.
+struct Bf16Linear : torch::autograd::Function<Bf16Linear> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x16,
+                               const torch::Tensor& /*weight*/, const torch::Tensor& /*bias*/,
+                               const torch::Tensor& w16, const torch::Tensor& b16) {
+    ctx->save_for_backward({x16, w16});
+    return torch::addmm(b16, x16, w16.t());
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad_out) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor& g = grad_out[0];  // [B, out], bfloat16
+    torch::Tensor grad_x, grad_w, grad_b;
+    if (ctx->needs_input_grad(0)) grad_x = g.mm(saved[1]);
+    if (ctx->needs_input_grad(1)) grad_w = g.t().mm(saved[0]).to(torch::kFloat32);
+    if (ctx->needs_input_grad(2)) grad_b = g.sum({0}, false, torch::kFloat32);
+    return {grad_x, grad_w, grad_b, torch::Tensor(), torch::Tensor()};
+  }
+};
+
+}  // namespace
+
+const torch::Tensor& MlpImpl::low_precision_copy(const torch::Tensor& param, LowPrecisionCopy& copy) const {
+  // a parameter changes in place (optimiser step, Polyak update, checkpoint load), which bumps its
+  // version counter, or is replaced, which changes its storage
+  if (!copy.value.defined() || copy.version != param._version() || copy.data != param.data_ptr()) {
+    torch::NoGradGuard no_grad;
+    copy.value = param.to(compute_dtype_);
+    copy.version = param._version();
+    copy.data = param.data_ptr();
+  }
+  return copy.value;
+}
+
 torch::Tensor MlpImpl::forward(const torch::Tensor& x) {
-  torch::Tensor h = x;
+  if (compute_dtype_ == torch::kFloat32) {
+    torch::Tensor h = x;
+    for (size_t i = 0; i < layers_.size(); ++i) {
+      h = layers_[i]->forward(h);
+      if (i + 1 < layers_.size()) h = activation_ == MlpActivation::kReLU ? torch::relu(h) : torch::tanh(h);
+    }
+    return h;
+  }
+  copies_.resize(2 * layers_.size());
+  torch::Tensor h = x.to(compute_dtype_);
   for (size_t i = 0; i < layers_.size(); ++i) {
-    h = layers_[i]->forward(h);
+    const torch::Tensor& w = layers_[i]->weight;
+    const torch::Tensor& b = layers_[i]->bias;
+    h = Bf16Linear::apply(h, w, b, low_precision_copy(w, copies_[2 * i]), low_precision_copy(b, copies_[2 * i + 1]));
     if (i + 1 < layers_.size()) h = activation_ == MlpActivation::kReLU ? torch::relu(h) : torch::tanh(h);
   }
-  return h;
+  return h.to(torch::kFloat32);
 }
 
 void MlpImpl::orthogonal_init(double hidden_gain, double output_gain) {
@@ -183,11 +249,16 @@ GeneratorScope::~GeneratorScope() {
 }
 
 bool gradients_finite(const std::vector<torch::Tensor>& parameters) {
+  // One reduction per gradient and one host sync in all: a float32 gradient's sum in double is
+  // finite exactly when every element is (finite floats cannot overflow a double sum; inf, -inf
+  // and NaN propagate), and summing is one vectorised pass where isfinite().all() is three.
+  std::vector<torch::Tensor> sums;
+  sums.reserve(parameters.size());
   for (const auto& p : parameters) {
     const auto& g = p.grad();
-    if (g.defined() && !torch::isfinite(g).all().item<bool>()) return false;
+    if (g.defined()) sums.push_back(g.sum(torch::kFloat64));
   }
-  return true;
+  return sums.empty() || torch::stack(sums).isfinite().all().item<bool>();
 }
 
 void write_generator(torch::serialize::OutputArchive& archive, const std::string& key, at::Generator& gen) {

@@ -25,18 +25,37 @@ MlpActivation parse_mlp_activation(const std::string& name);
 /// The lower-case name of `activation` ("relu" / "tanh").
 std::string mlp_activation_name(MlpActivation activation);
 
+/// Parses the dtype of an Mlp's matrix products: "float32" (torch::kFloat32) or "bfloat16"
+/// (torch::kBFloat16); throws std::invalid_argument naming `name` for anything else.
+torch::ScalarType parse_compute_dtype(const std::string& name);
+
 /// A fully connected network in -> hidden[0] -> ... -> hidden[n-1] -> out, with the activation
 /// after every hidden layer and a linear output.
 ///
 /// Input [B, in], output [B, out]. Layers are registered as "fc0", "fc1", ... so two Mlps of the
 /// same shape have the same parameter names (soft_update relies on it).
+///
+/// The compute dtype (set_compute_dtype, float32 by default) is the dtype of the layers' matrix
+/// products, forward and backward. With bfloat16 the input is cast to bfloat16, each layer
+/// multiplies by a bfloat16 copy of its weight and bias (oneDNN's bf16 GEMM on CPU, which
+/// accumulates in float32; the copy is remade whenever the parameter has changed), the activations
+/// between layers stay bfloat16 and the output is cast back to float32. The parameters, their
+/// gradients and whatever optimiser holds them stay float32. This is mixed precision without loss
+/// scaling: bfloat16 has float32's exponent range. A copy counts as changed when its parameter's
+/// version counter or storage has: in-place updates through the tensor itself (torch::optim::Adam's
+/// step, soft_update, copy_, a checkpoint load) are seen; an update through `param.data()`, which has
+/// its own version counter (torch::optim::SGD's step in LibTorch 1.13), is not.
 class MlpImpl : public torch::nn::Module {
  public:
   /// Builds the layers with LibTorch's default (Kaiming-uniform) initialisation.
   MlpImpl(int64_t in_dim, const std::vector<int64_t>& hidden, int64_t out_dim, MlpActivation activation);
 
-  /// [B, in] -> [B, out].
+  /// [B, in] -> [B, out]; float32 output for either compute dtype.
   torch::Tensor forward(const torch::Tensor& x);
+
+  /// torch::kFloat32 (default) or torch::kBFloat16; throws std::invalid_argument for others.
+  void set_compute_dtype(torch::ScalarType dtype);
+  torch::ScalarType compute_dtype() const { return compute_dtype_; }
 
   /// Re-initialises every layer orthogonally (biases zero): hidden layers with `hidden_gain`, the
   /// output layer with `output_gain` (the PPO convention: sqrt(2), then 0.01 for the policy mean
@@ -44,8 +63,19 @@ class MlpImpl : public torch::nn::Module {
   void orthogonal_init(double hidden_gain, double output_gain);
 
  private:
+  /// A parameter's copy in the compute dtype, and the version and storage it was made from.
+  struct LowPrecisionCopy {
+    torch::Tensor value;
+    int64_t version = -1;
+    const void* data = nullptr;
+  };
+  /// `param` in the compute dtype, remade when `param` changed since `copy` was made.
+  const torch::Tensor& low_precision_copy(const torch::Tensor& param, LowPrecisionCopy& copy) const;
+
   std::vector<torch::nn::Linear> layers_;
   MlpActivation activation_;
+  torch::ScalarType compute_dtype_ = torch::kFloat32;
+  std::vector<LowPrecisionCopy> copies_;  ///< weight, bias of layer 0, then of layer 1, ... (bfloat16 only)
 };
 TORCH_MODULE(Mlp);
 
@@ -112,7 +142,8 @@ class GeneratorScope {
   torch::Tensor saved_;  ///< the default generator's state on entry
 };
 
-/// True when every defined gradient of `parameters` is finite.
+/// True when every defined gradient of `parameters` is finite (no inf or NaN element); true when
+/// none is defined.
 bool gradients_finite(const std::vector<torch::Tensor>& parameters);
 
 /// Saves / restores the state of a private CPU generator under `key`.

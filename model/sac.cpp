@@ -29,6 +29,11 @@ void SacOptions::validate() const {
   for (auto h : hidden_sizes)
     if (h <= 0) fail("hidden_sizes must be positive");
   parse_mlp_activation(activation);
+  try {
+    parse_compute_dtype(compute_dtype);
+  } catch (const std::invalid_argument& e) {
+    fail(std::string("compute_dtype: ") + e.what());
+  }
   if (!(actor_lr > 0) || !(critic_lr > 0) || !(alpha_lr > 0)) fail("learning rates must be > 0");
   if (batch_size <= 0) fail("batch_size must be > 0");
   if (!(gamma >= 0 && gamma <= 1)) fail("gamma must lie in [0, 1]");
@@ -140,7 +145,11 @@ SacAgent::SacAgent(const ObservationSpec& spec, const SacOptions& options)
   q2_target_ = Mlp(obs_dim_ + act_dim_, options_.hidden_sizes, 1, activation);
   soft_update(*q1_target_, *q1_, 1.0);
   soft_update(*q2_target_, *q2_, 1.0);
-  for (auto* m : {&actor_, &q1_, &q2_, &q1_target_, &q2_target_}) (*m)->to(device_);
+  const torch::ScalarType compute_dtype = parse_compute_dtype(options_.compute_dtype);
+  for (auto* m : {&actor_, &q1_, &q2_, &q1_target_, &q2_target_}) {
+    (*m)->to(device_);
+    (*m)->set_compute_dtype(compute_dtype);
+  }
   for (auto& p : q1_target_->parameters()) p.requires_grad_(false);
   for (auto& p : q2_target_->parameters()) p.requires_grad_(false);
   log_alpha_ = torch::full({}, std::log(options_.init_alpha), torch::TensorOptions().dtype(torch::kFloat32))

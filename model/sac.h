@@ -24,6 +24,11 @@ namespace lidarad::model {
 struct SacOptions {
   std::vector<int64_t> hidden_sizes{256, 256};  ///< hidden layers of the actor and of each Q net
   std::string activation = "relu";              ///< hidden non-linearity, "relu" or "tanh"
+  /// dtype of the networks' matrix products, forward and backward: "float32" or "bfloat16" (mixed
+  /// precision: weights, Adam states, losses, targets and replay stay float32; see Mlp). bfloat16
+  /// is faster only where the CPU has bf16 instructions (AVX512_BF16 or AMX; oneDNN emulates them
+  /// elsewhere, more slowly) or on a GPU. docs/sac-ppo.md "Speed" has the figures.
+  std::string compute_dtype = "float32";
   double actor_lr = 3e-4;                       ///< Adam learning rate of the policy
   double critic_lr = 3e-4;                      ///< Adam learning rate of both Q networks
   double alpha_lr = 3e-4;                       ///< Adam learning rate of log(alpha)
@@ -60,6 +65,7 @@ struct SacOptions {
   static void fields(Self& o, Visitor& v) {
     v("hidden_sizes", o.hidden_sizes);
     v("activation", o.activation);
+    v("compute_dtype", o.compute_dtype);
     v("actor_lr", o.actor_lr);
     v("critic_lr", o.critic_lr);
     v("alpha_lr", o.alpha_lr);

@@ -1,7 +1,10 @@
-// Tests model/model_free_util.cpp: running statistics, Polyak updates, device parsing, YAML key checks.
+// Tests model/model_free_util.cpp: running statistics, Polyak updates, device parsing, the Mlp's
+// compute dtype, YAML key checks.
 #include "model/model_free_util.h"
 
 #include <gtest/gtest.h>
+
+#include <limits>
 
 namespace lidarad::model {
 namespace {
@@ -63,6 +66,79 @@ TEST(ModelFreeUtil, DeviceAndActivation) {
   }
   EXPECT_EQ(parse_mlp_activation("tanh"), MlpActivation::kTanh);
   EXPECT_THROW(parse_mlp_activation("gelu"), std::invalid_argument);
+}
+
+TEST(Mlp, Bfloat16ComputeKeepsFloat32ParametersAndMatchesFloat32) {
+  EXPECT_EQ(parse_compute_dtype("float32"), torch::kFloat32);
+  EXPECT_EQ(parse_compute_dtype("bfloat16"), torch::kBFloat16);
+  EXPECT_THROW(parse_compute_dtype("float16"), std::invalid_argument);
+  torch::manual_seed(5);
+  const std::vector<int64_t> hidden{64, 64};
+  Mlp fp(20, hidden, 3, MlpActivation::kReLU), bf(20, hidden, 3, MlpActivation::kReLU);
+  soft_update(*bf, *fp, 1.0);
+  EXPECT_THROW(bf->set_compute_dtype(torch::kFloat16), std::invalid_argument);
+  bf->set_compute_dtype(torch::kBFloat16);
+  EXPECT_EQ(bf->compute_dtype(), torch::kBFloat16);
+  const torch::Tensor x = torch::randn({32, 20});
+  const torch::Tensor y_fp = fp->forward(x), y_bf = bf->forward(x);
+  EXPECT_EQ(y_bf.scalar_type(), torch::kFloat32);
+  // bfloat16 keeps 8 significant bits (relative step 2^-8 = 0.4 %): close, and not bit-equal
+  const double rel = ((y_bf - y_fp).norm() / y_fp.norm()).item<double>();
+  EXPECT_LT(rel, 0.02);
+  EXPECT_GT(rel, 0.0);
+  y_fp.pow(2).sum().backward();
+  y_bf.pow(2).sum().backward();
+  const auto pf = fp->parameters(), pb = bf->parameters();
+  ASSERT_EQ(pf.size(), pb.size());
+  for (size_t i = 0; i < pf.size(); ++i) {
+    EXPECT_EQ(pb[i].scalar_type(), torch::kFloat32);
+    ASSERT_TRUE(pb[i].grad().defined());
+    EXPECT_EQ(pb[i].grad().scalar_type(), torch::kFloat32);
+    const double cos = torch::cosine_similarity(pb[i].grad().flatten(), pf[i].grad().flatten(), 0).item<double>();
+    EXPECT_GT(cos, 0.99) << "parameter " << i;
+  }
+  // the input gradient (SAC's saliency) flows through the bfloat16 products too
+  const torch::Tensor xg_fp = x.clone().requires_grad_(true), xg_bf = x.clone().requires_grad_(true);
+  fp->forward(xg_fp).sum().backward();
+  bf->forward(xg_bf).sum().backward();
+  ASSERT_TRUE(xg_bf.grad().defined());
+  EXPECT_EQ(xg_bf.grad().scalar_type(), torch::kFloat32);
+  EXPECT_GT(torch::cosine_similarity(xg_bf.grad().flatten(), xg_fp.grad().flatten(), 0).item<double>(), 0.99);
+  // a parameter changed in place (an optimiser step, a Polyak update) is seen at the next forward
+  Mlp moved(20, hidden, 3, MlpActivation::kReLU);
+  soft_update(*bf, *moved, 1.0);
+  const torch::Tensor y_moved = moved->forward(x);
+  EXPECT_LT(((bf->forward(x) - y_moved).norm() / y_moved.norm()).item<double>(), 0.02);
+  torch::optim::Adam adam(bf->parameters(), torch::optim::AdamOptions(0.05));
+  adam.zero_grad();
+  bf->forward(x).pow(2).sum().backward();
+  adam.step();
+  Mlp stepped(20, hidden, 3, MlpActivation::kReLU);
+  soft_update(*stepped, *bf, 1.0);
+  const torch::Tensor y_stepped = stepped->forward(x);
+  EXPECT_GT((y_stepped - y_moved).norm().item<double>(), 0.1 * y_moved.norm().item<double>());
+  EXPECT_LT(((bf->forward(x) - y_stepped).norm() / y_stepped.norm()).item<double>(), 0.02);
+}
+
+TEST(ModelFreeUtil, GradientsFiniteFindsAnyNonFiniteElement) {
+  auto a = torch::zeros({3, 4}, torch::requires_grad()), b = torch::zeros({5}, torch::requires_grad());
+  const auto undefined_grad = torch::zeros({2}, torch::requires_grad());
+  EXPECT_TRUE(gradients_finite({a, b, undefined_grad}));  // no gradient yet
+  // largest finite floats: their float32 sum would overflow, the check must still call them finite
+  a.mutable_grad() = torch::full({3, 4}, std::numeric_limits<float>::max());
+  b.mutable_grad() = torch::ones({5});
+  EXPECT_TRUE(gradients_finite({a, b, undefined_grad}));
+  for (float bad : {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                    std::numeric_limits<float>::quiet_NaN()}) {
+    b.mutable_grad() = torch::ones({5});
+    b.mutable_grad()[3] = bad;
+    EXPECT_FALSE(gradients_finite({a, b})) << bad;
+    EXPECT_TRUE(gradients_finite({a})) << bad;
+  }
+  // +inf and -inf in one gradient sum to NaN: still non-finite
+  a.mutable_grad()[0][0] = std::numeric_limits<float>::infinity();
+  a.mutable_grad()[1][0] = -std::numeric_limits<float>::infinity();
+  EXPECT_FALSE(gradients_finite({a}));
 }
 
 TEST(ModelFreeUtil, SeededGeneratorIsolatesDefaultGenerator) {

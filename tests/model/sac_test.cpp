@@ -126,6 +126,17 @@ TEST(SacOptions, YamlRoundTripAndUnknownKey) {
   }
   EXPECT_THROW(SacOptions::from_yaml(YAML::Load("tau: 0")), std::invalid_argument);
   EXPECT_THROW(SacOptions::from_yaml(YAML::Load("batch_size: many")), std::invalid_argument);
+  EXPECT_EQ(SacOptions::from_yaml(YAML::Load("{}")).compute_dtype, "float32");
+  EXPECT_EQ(SacOptions::from_yaml(YAML::Load(YAML::Dump(SacOptions::from_yaml(YAML::Load("compute_dtype: bfloat16"))
+                                                            .to_yaml())))
+                .compute_dtype,
+            "bfloat16");
+  try {
+    SacOptions::from_yaml(YAML::Load("compute_dtype: half")).validate();
+    FAIL() << "compute_dtype half accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("compute_dtype"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SacAgent, ResolvesTargetEntropyAndRejectsBadSpecs) {
@@ -315,8 +326,11 @@ TEST(SacAgent, LoadRejectsMissingCheckpoint) {
   EXPECT_THROW(agent.load(::testing::TempDir() + "/no_such_sac_checkpoint"), std::runtime_error);
 }
 
-TEST(SacAgent, LearnsPointMass) {
+class SacLearns : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SacLearns, PointMass) {
   SacOptions o;
+  o.compute_dtype = GetParam();
   o.hidden_sizes = {64, 64};
   o.batch_size = 64;
   o.warmup_steps = 500;
@@ -330,11 +344,17 @@ TEST(SacAgent, LearnsPointMass) {
   const double before = testing::evaluate_point_mass(agent, 20, 1000);
   testing::train_point_mass(agent, 3000, 11);
   const double after = testing::evaluate_point_mass(agent, 20, 1000);
-  std::cout << "[sac point mass] return before " << before << ", after " << after << ", alpha " << agent.alpha()
+  std::cout << "[sac point mass, " << GetParam() << "] return before " << before << ", after " << after << ", alpha " << agent.alpha()
             << "\n";
   // random actions score about -50, holding still -24, a tuned PD controller -2.6
   EXPECT_GT(after, -8.0);
+  const auto first = agent.actor()->parameters().front();
+  EXPECT_EQ(first.scalar_type(), torch::kFloat32);
+  EXPECT_EQ(agent.actor()->compute_dtype(), parse_compute_dtype(GetParam()));
 }
+
+INSTANTIATE_TEST_SUITE_P(ComputeDtypes, SacLearns, ::testing::Values("float32", "bfloat16"),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
 }  // namespace
 }  // namespace lidarad::model
