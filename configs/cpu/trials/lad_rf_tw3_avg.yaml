@@ -6,7 +6,9 @@
 # 10.8k (it turns 23-43 degrees off the lane within ~60 steps of the start): does this one steer
 # sooner, and does the averaged actor hold the road after it? Session 21, L0 seeds 1 and 2: >= 90 % at 10.3k on both (the
 # recipe: 25.1k / 27.6k), AS above 10 km/h after 10k, then one lost evaluation per seed (75 % at
-# 27.6k, 0 % at 35.1k), 95-100 % at all the others to 60k. L1 (started): seed 1 0 % to 50k.
+# 27.6k, 0 % at 35.1k), 95-100 % at all the others to 60k. L1 (sessions 21-22, to 150k): seed 1 0-10 %
+# throughout (the throttle wound up at its bound, out over the ring's outer half), seed 2 best 85 %;
+# the two seeds' mean at most 47.5 % (the recipe's: 87.5 %). Not the recipe.
 deter: 128
 hidden: 64
 units: 64
