@@ -10,7 +10,9 @@ prints, as Markdown:
     nearest to (a name starting with ':' is a junction lane) and how far (m), the speed at the end
     and the episode's peak speed (km/h), its peak heading error (degrees: the largest angle over its
     steps between the ego's heading and the direction of the lane piece nearest to it; a car that
-    weaves across its lanes shows it even when it stays on the road), and, for an episode whose
+    weaves across its lanes shows it even when it stays on the road) with the step it happens at and
+    the route completion there (%: where along the route a swing peaks, e.g. after the route's
+    switch to its last road), and, for an episode whose
     nearest lane is a ring lane of a roundabout (`O<k>_ring…` or its junction lanes `:O<k>_ring…`,
     the procedural maps' ring pieces), whether its last pose lies inside the ring's surface, on it
     or outside it, and its radial offset from the surface's middle (m, positive outwards; the
@@ -53,9 +55,9 @@ class EndsError(TraceError):
 
 
 def read_trace(path) -> Dict[int, dict]:
-    """Per seed: the steps' x, y (m), heading (rad), speed (km/h), acc, steer and du_acc (0 where the
-    trace has no du columns) as arrays in step order, and the last step's route completion (fraction)
-    and termination."""
+    """Per seed: the steps' number, x, y (m), heading (rad), speed (km/h), acc, steer, route completion
+    (fraction) and du_acc (0 where the trace has no du columns) as arrays in step order, and the last
+    step's route completion and termination."""
     rows: Dict[int, list] = {}
     for line, row in csv_rows(path, REQUIRED, "trace", "--trace"):
         try:
@@ -73,7 +75,8 @@ def read_trace(path) -> Dict[int, dict]:
     for seed, steps in rows.items():
         steps.sort(key=lambda r: r[0])
         cols = list(zip(*steps))
-        out[seed] = {"x": np.array(cols[1]), "y": np.array(cols[2]), "speed": np.array(cols[3]),
+        out[seed] = {"step": np.array(cols[0]), "rc_steps": np.array(cols[6]),
+                     "x": np.array(cols[1]), "y": np.array(cols[2]), "speed": np.array(cols[3]),
                      "acc": np.array(cols[4]), "steer": np.array(cols[5]), "rc": cols[6][-1], "end": cols[7][-1],
                      "du_acc": np.array(cols[8]), "heading": np.array(cols[9])}
     return out
@@ -122,11 +125,13 @@ def distance_to_polyline(p: np.ndarray, shape: np.ndarray) -> float:
     return LaneSegments({"": shape}).nearest_lane(p)[1]
 
 
-def peak_heading_error(heading: np.ndarray, piece: np.ndarray, segments: LaneSegments) -> float:
+def peak_heading_error(heading: np.ndarray, piece: np.ndarray, segments: LaneSegments) -> (float, int):
     """The largest |heading - direction of the nearest piece| (rad, wrapped to [0, pi]) over an
-    episode's steps, given each step's nearest piece (LaneSegments.nearest)."""
-    diff = heading - segments.direction[piece]
-    return float(np.abs(np.angle(np.exp(1j * diff))).max())
+    episode's steps, given each step's nearest piece (LaneSegments.nearest), and the index of the
+    step where it happens (the first of equals)."""
+    diff = np.abs(np.angle(np.exp(1j * (heading - segments.direction[piece]))))
+    k = int(np.argmax(diff))
+    return float(diff[k]), k
 
 
 def ring_side(p: np.ndarray, lanes: Dict[str, np.ndarray], widths: Dict[str, float]) -> Optional[str]:
@@ -193,9 +198,11 @@ def episode_ends(episodes: Dict[int, dict], nets: Dict[int, str], bound: float,
         # one nearest-piece query for every step: the last one gives the lane the episode ends nearest
         piece, piece_dist = segments.nearest(np.column_stack([e["x"], e["y"]]))
         lane, dist = segments.ids[segments.owner[piece[-1]]], float(piece_dist[-1])
+        peak, at = peak_heading_error(e["heading"], piece, segments)
         rows.append({"seed": seed, "end": e["end"], "rc": e["rc"], "lane": lane, "distance": dist,
                      "speed_end": float(e["speed"][-1]), "speed_peak": float(e["speed"].max()),
-                     "heading_error_peak": peak_heading_error(e["heading"], piece, segments),
+                     "heading_error_peak": peak, "heading_error_peak_step": int(e["step"][at]),
+                     "heading_error_peak_rc": float(e["rc_steps"][at]),
                      "ring": ring_side(p, lanes, widths) if RING.match(lane) else None})
         by_road[(e["end"], road_of(lane))] += 1
     acc = np.concatenate([e["acc"] for e in episodes.values()])
@@ -252,12 +259,13 @@ def main(argv=None) -> int:
         print(f"analysis.episode_ends: {err}", file=sys.stderr)
         return 2
     ring = any(r["ring"] for r in out["rows"])
-    print("| seed | end | RC % | nearest lane | distance m | speed at end km/h | peak km/h | peak heading error ° |"
-          + (" ring |" if ring else ""))
-    print("|---:|---|---:|---|---:|---:|---:|---:|" + ("---|" if ring else ""))
+    print("| seed | end | RC % | nearest lane | distance m | speed at end km/h | peak km/h | peak heading error ° "
+          "| at step | RC % there |" + (" ring |" if ring else ""))
+    print("|---:|---|---:|---|---:|---:|---:|---:|---:|---:|" + ("---|" if ring else ""))
     for r in out["rows"]:
         print(f"| {r['seed']} | {r['end']} | {100 * r['rc']:.1f} | `{r['lane']}` | {r['distance']:.1f} | "
-              f"{r['speed_end']:.1f} | {r['speed_peak']:.1f} | {np.degrees(r['heading_error_peak']):.1f} |"
+              f"{r['speed_end']:.1f} | {r['speed_peak']:.1f} | {np.degrees(r['heading_error_peak']):.1f} | "
+              f"{r['heading_error_peak_step']} | {100 * r['heading_error_peak_rc']:.1f} |"
               + (f" {r['ring'] or ''} |" if ring else ""))
     print()
     print("| end | road | episodes |")

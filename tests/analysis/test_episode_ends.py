@@ -24,13 +24,14 @@ HEADER = "seed,step,x_m,y_m,heading_rad,speed_kmh,acc,steer,reward,route_complet
 
 def write_trace(path: Path, episodes):
     """episodes: (seed, [(x, y, speed, acc, steer[, heading])], rc, termination) -> a trace of the eval
-    format (heading 0 where a step gives none)."""
+    format (heading 0 where a step gives none; the route completion rises linearly to rc, step k of n
+    at rc k / n)."""
     lines = [HEADER]
     for seed, steps, rc, end in episodes:
         for k, (x, y, v, acc, steer, *heading) in enumerate(steps, 1):
             last = k == len(steps)
             lines.append(f"{seed},{k},{x},{y},{heading[0] if heading else 0},{v},{acc},{steer},0,"
-                         f"{rc if last else 0},0,{end if last else 'none'}\n")
+                         f"{rc if last else rc * k / len(steps)},0,{end if last else 'none'}\n")
     path.write_text("".join(lines))
 
 
@@ -135,7 +136,9 @@ class RoundaboutNet(unittest.TestCase):
                                cwd=SOURCE_DIR, capture_output=True, text=True, env=env)
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertIn(f"| 1 | crash_vehicle | 50.0 | `{outer}` | 0.0 | 40.0 | 40.0 | "
-                          f"{np.degrees(rows[1]['heading_error_peak']):.1f} | {rows[1]['ring']} |", r.stdout)
+                          f"{np.degrees(rows[1]['heading_error_peak']):.1f} | "
+                          f"{rows[1]['heading_error_peak_step']} | "
+                          f"{100 * rows[1]['heading_error_peak_rc']:.1f} | {rows[1]['ring']} |", r.stdout)
             self.assertIn(f"| 4 | out_of_road | 5.0 | `{first}` |", r.stdout)
             self.assertIn("of 20: throttle 40.0 %, brake 20.0 %, steering 20.0 %", r.stdout)
             # 4 of 20 steps brake (acc -1.0); the speeds 10..13 (x4) and 40, 30, 70, 20 have median 12
@@ -196,11 +199,15 @@ class StraightNet(unittest.TestCase):
             out = ee.episode_ends(ee.read_trace(trace), {1: nets[10000], 2: nets[10000]}, 0.979)
             rows = {r["seed"]: r for r in out["rows"]}
             self.assertAlmostEqual(rows[1]["heading_error_peak"], 0.3, places=6)
+            # the peak is at the second of four steps, where the route completion is 0.9 * 2 / 4
+            self.assertEqual(rows[1]["heading_error_peak_step"], 2)
+            self.assertAlmostEqual(rows[1]["heading_error_peak_rc"], 0.45)
+            self.assertEqual(rows[2]["heading_error_peak_step"], 1)  # all equal: the first
             self.assertAlmostEqual(rows[2]["heading_error_peak"], 0.0, places=6)
             self.assertAlmostEqual(out["heading_error_peak"]["median"], 0.15, places=6)
             self.assertAlmostEqual(out["heading_error_peak"]["max"], 0.3, places=6)
             r = subprocess.run([sys.executable, "-m", "analysis.episode_ends", str(trace), f"--net=1={nets[10000]}",
                                 f"--net=2={nets[10000]}"], cwd=SOURCE_DIR, capture_output=True, text=True, env=env)
             self.assertEqual(r.returncode, 0, r.stderr)
-            self.assertIn("| 17.2 |", r.stdout)
+            self.assertIn("| 17.2 | 2 | 45.0 |", r.stdout)
             self.assertIn("peak heading error per episode: median 8.6°, largest 17.2°", r.stdout)
