@@ -262,16 +262,23 @@ TEST(SacAgent, NonFiniteRewardSkipsUpdate) {
   for (size_t i = 0; i < after.size(); ++i) EXPECT_TRUE(torch::equal(after[i], before[i]));
 }
 
-TEST(SacAgent, CheckpointRestoresActionsAndNextUpdate) {
-  const std::string dir = ::testing::TempDir() + "/sac_ckpt_test";
+class SacCheckpoint : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SacCheckpoint, RestoresActionsAndNextUpdate) {
+  const std::string dir = ::testing::TempDir() + "/sac_ckpt_test_" + GetParam();
   std::filesystem::remove_all(dir);
-  SacAgent a(PointMass1D::spec(), small_options());
+  SacOptions options = small_options();
+  options.compute_dtype = GetParam();
+  SacAgent a(PointMass1D::spec(), options);
   feed(a, 60, 4);
   a.save(dir);
-  SacOptions other = small_options();
+  SacOptions other = options;
   other.seed = 12345;  // a different initialisation, all of it overwritten by load
   SacAgent b(PointMass1D::spec(), other);
+  // acting first makes bfloat16 copies of the initial weights, which load must invalidate
+  const ActOutput before_load = b.act({-0.4f, 0.1f}, false);
   b.load(dir);
+  EXPECT_NE(before_load.raw, b.act({-0.4f, 0.1f}, false).raw);
   EXPECT_EQ(b.env_steps(), a.env_steps());
   EXPECT_EQ(b.replay_size(), a.replay_size());
   EXPECT_EQ(b.gradient_steps(), a.gradient_steps());
@@ -295,6 +302,9 @@ TEST(SacAgent, CheckpointRestoresActionsAndNextUpdate) {
   EXPECT_EQ(a.act(obs, true).raw, b.act(obs, true).raw);
   std::filesystem::remove_all(dir);
 }
+
+INSTANTIATE_TEST_SUITE_P(ComputeDtypes, SacCheckpoint, ::testing::Values("float32", "bfloat16"),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
 TEST(SacAgent, ReplayIsFifoWithCapacityAndSurvivesCheckpoint) {
   const std::string dir = ::testing::TempDir() + "/sac_replay_test";
