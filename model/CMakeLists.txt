@@ -18,3 +18,6 @@ if(DNNL_INCLUDE_DIR AND DNNL_LIBRARY)
 else()
   message(STATUS "lidarad: oneDNN not found (libdnnl-dev); world-model linear layers use LibTorch")
 endif()
+
+# fused_adam.cpp's loop calls std::sqrt, which vectorises only without errno (nothing here reads errno)
+set_source_files_properties(fused_adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno SKIP_PRECOMPILE_HEADERS ON)

@@ -54,6 +54,8 @@ namespace {
 // every forward, ate the whole gain: bench_model_sac_update ran 82-91 updates/s that way against
 // 81-97 in float32 and 109-116 with the copies made once per parameter update
 // (MlpImpl::low_precision_copy), side by side on 2026-12-25.
+// `weight` may be a view of a parameter (columns of it, for MlpImpl::forward_with_head), whose
+// gradient autograd then scatters into it.
 struct Bf16Linear : torch::autograd::Function<Bf16Linear> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x16,
                                const torch::Tensor& /*weight*/, const torch::Tensor& /*bias*/,
@@ -74,38 +76,101 @@ struct Bf16Linear : torch::autograd::Function<Bf16Linear> {
   }
 };
 
+// y = x W^T without bias, as Bf16Linear (autograd functions take no undefined inputs); `weight` is
+// a view of a parameter's columns (MlpImpl::head_product).
+struct Bf16Product : torch::autograd::Function<Bf16Product> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x16,
+                               const torch::Tensor& /*weight*/, const torch::Tensor& w16) {
+    ctx->save_for_backward({x16, w16});
+    return x16.mm(w16.t());
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad_out) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor& g = grad_out[0];
+    torch::Tensor grad_x, grad_w;
+    if (ctx->needs_input_grad(0)) grad_x = g.mm(saved[1]);
+    if (ctx->needs_input_grad(1)) grad_w = g.t().mm(saved[0]).to(torch::kFloat32);
+    return {grad_x, grad_w, torch::Tensor()};
+  }
+};
+
 }  // namespace
 
-const torch::Tensor& MlpImpl::low_precision_copy(const torch::Tensor& param, LowPrecisionCopy& copy) const {
+const torch::Tensor& MlpImpl::low_precision_copy(const torch::Tensor& param, LowPrecisionCopy& copy, int64_t col0,
+                                                  int64_t cols) const {
   // a parameter changes in place (optimiser step, Polyak update, checkpoint load), which bumps its
   // version counter, or is replaced, which changes its storage
-  if (!copy.value.defined() || copy.version != param._version() || copy.data != param.data_ptr()) {
+  if (!copy.value.defined() || copy.version != param._version() || copy.data != param.data_ptr() ||
+      copy.col0 != col0 || copy.cols != cols) {
     torch::NoGradGuard no_grad;
-    copy.value = param.to(compute_dtype_);
+    copy.value = (cols > 0 ? param.narrow(1, col0, cols) : param).to(compute_dtype_).contiguous();
     copy.version = param._version();
     copy.data = param.data_ptr();
+    copy.col0 = col0;
+    copy.cols = cols;
   }
   return copy.value;
 }
 
-torch::Tensor MlpImpl::forward(const torch::Tensor& x) {
+torch::Tensor MlpImpl::activate(const torch::Tensor& h) const {
+  return activation_ == MlpActivation::kReLU ? torch::relu(h) : torch::tanh(h);
+}
+
+torch::Tensor MlpImpl::forward_from(torch::Tensor h, size_t first) {
   if (compute_dtype_ == torch::kFloat32) {
-    torch::Tensor h = x;
-    for (size_t i = 0; i < layers_.size(); ++i) {
+    for (size_t i = first; i < layers_.size(); ++i) {
       h = layers_[i]->forward(h);
-      if (i + 1 < layers_.size()) h = activation_ == MlpActivation::kReLU ? torch::relu(h) : torch::tanh(h);
+      if (i + 1 < layers_.size()) h = activate(h);
     }
     return h;
   }
   copies_.resize(2 * layers_.size());
-  torch::Tensor h = x.to(compute_dtype_);
-  for (size_t i = 0; i < layers_.size(); ++i) {
+  for (size_t i = first; i < layers_.size(); ++i) {
     const torch::Tensor& w = layers_[i]->weight;
     const torch::Tensor& b = layers_[i]->bias;
     h = Bf16Linear::apply(h, w, b, low_precision_copy(w, copies_[2 * i]), low_precision_copy(b, copies_[2 * i + 1]));
-    if (i + 1 < layers_.size()) h = activation_ == MlpActivation::kReLU ? torch::relu(h) : torch::tanh(h);
+    if (i + 1 < layers_.size()) h = activate(h);
   }
   return h.to(torch::kFloat32);
+}
+
+torch::Tensor MlpImpl::forward(const torch::Tensor& x) {
+  return forward_from(compute_dtype_ == torch::kFloat32 ? x : x.to(compute_dtype_), 0);
+}
+
+torch::Tensor MlpImpl::head_product(const torch::Tensor& x_head) {
+  const torch::Tensor& w = layers_[0]->weight;  // [hidden0, in]
+  const int64_t k = x_head.dim() == 2 ? x_head.size(1) : -1;
+  if (k <= 0 || k >= w.size(1))
+    throw std::invalid_argument("Mlp::head_product: expected [B, k] with 0 < k < " + std::to_string(w.size(1)) +
+                                ", got " + std::to_string(x_head.dim()) + " dimensions of which the last is " +
+                                std::to_string(x_head.dim() > 0 ? x_head.size(-1) : 0));
+  head_cols_ = k;
+  if (compute_dtype_ == torch::kFloat32) return x_head.mm(w.narrow(1, 0, k).t());
+  return Bf16Product::apply(x_head.to(compute_dtype_), w.narrow(1, 0, k), low_precision_copy(w, head_copy_, 0, k));
+}
+
+torch::Tensor MlpImpl::forward_with_head(const torch::Tensor& head, const torch::Tensor& x_tail) {
+  const torch::Tensor& w = layers_[0]->weight;
+  const torch::Tensor& b = layers_[0]->bias;
+  const int64_t m = x_tail.dim() == 2 ? x_tail.size(1) : -1;
+  if (head_cols_ == 0 || m != w.size(1) - head_cols_ || head.dim() != 2 || head.size(1) != w.size(0) ||
+      head.size(0) != x_tail.size(0) || head.scalar_type() != compute_dtype_)
+    throw std::invalid_argument("Mlp::forward_with_head: expected head [B, " + std::to_string(w.size(0)) +
+                                "] from head_product of [B, k] and x_tail [B, " + std::to_string(w.size(1)) +
+                                " - k]" + (head_cols_ > 0 ? " with k = " + std::to_string(head_cols_) : std::string()));
+  const int64_t k = w.size(1) - m;
+  torch::Tensor h;
+  if (compute_dtype_ == torch::kFloat32) {
+    h = head + torch::addmm(b, x_tail, w.narrow(1, k, m).t());
+  } else {
+    copies_.resize(2 * layers_.size());
+    h = head + Bf16Linear::apply(x_tail.to(compute_dtype_), w.narrow(1, k, m), b, low_precision_copy(w, tail_copy_, k, m),
+                                 low_precision_copy(b, copies_[1]));
+  }
+  return forward_from(layers_.size() > 1 ? activate(h) : h, 1);
 }
 
 void MlpImpl::orthogonal_init(double hidden_gain, double output_gain) {
@@ -249,16 +314,26 @@ GeneratorScope::~GeneratorScope() {
 }
 
 bool gradients_finite(const std::vector<torch::Tensor>& parameters) {
-  // One reduction per gradient and one host sync in all: a float32 gradient's sum in double is
-  // finite exactly when every element is (finite floats cannot overflow a double sum; inf, -inf
-  // and NaN propagate), and summing is one vectorised pass where isfinite().all() is three.
-  std::vector<torch::Tensor> sums;
-  sums.reserve(parameters.size());
+  // One pass per gradient, no temporaries: the sum of g * 0 over a float32 gradient is 0 when every
+  // element is finite (no overflow is possible) and NaN when any is inf or NaN; `omp simd` lets the
+  // loop vectorise (the order of the additions does not matter here). g.sum(kFloat64), used before,
+  // cast each gradient to a double copy first.
+  float acc = 0.0f;
   for (const auto& p : parameters) {
     const auto& g = p.grad();
-    if (g.defined()) sums.push_back(g.sum(torch::kFloat64));
+    if (!g.defined()) continue;
+    if (g.scalar_type() != torch::kFloat32 || !g.is_contiguous() || !g.device().is_cpu()) {
+      if (!g.isfinite().all().item<bool>()) return false;
+      continue;
+    }
+    const float* __restrict__ x = g.data_ptr<float>();
+    const int64_t n = g.numel();
+    float part = 0.0f;
+#pragma omp simd reduction(+ : part)
+    for (int64_t i = 0; i < n; ++i) part += x[i] * 0.0f;
+    acc += part;
   }
-  return sums.empty() || torch::stack(sums).isfinite().all().item<bool>();
+  return acc == 0.0f;
 }
 
 void write_generator(torch::serialize::OutputArchive& archive, const std::string& key, at::Generator& gen) {

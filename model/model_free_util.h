@@ -53,6 +53,20 @@ class MlpImpl : public torch::nn::Module {
   /// [B, in] -> [B, out]; float32 output for either compute dtype.
   torch::Tensor forward(const torch::Tensor& x);
 
+  /// The first layer's product with the input's leading columns, without its bias:
+  /// x_head [B, k] -> x_head W[:, :k]^T [B, hidden0], in the compute dtype (0 < k < in). With
+  /// forward_with_head it computes forward(cat(x_head, x_tail)) so that several inputs sharing
+  /// x_head pay its product once: SAC's critics see the same observation with the replayed and
+  /// the policy's action (for SAC's sizes the head is 259 of 261 input columns, half of a
+  /// critic's multiply-adds).
+  torch::Tensor head_product(const torch::Tensor& x_head);
+
+  /// forward(cat(x_head, x_tail)) from head = head_product(x_head) [B, hidden0] and x_tail
+  /// [B, in - k] -> [B, out], float32, k that of the last head_product (std::invalid_argument
+  /// otherwise). Gradients reach the parameters through both parts and
+  /// x_tail; pass head.detach() to keep the head's product out of a backward pass.
+  torch::Tensor forward_with_head(const torch::Tensor& head, const torch::Tensor& x_tail);
+
   /// torch::kFloat32 (default) or torch::kBFloat16; throws std::invalid_argument for others.
   void set_compute_dtype(torch::ScalarType dtype);
   torch::ScalarType compute_dtype() const { return compute_dtype_; }
@@ -68,14 +82,23 @@ class MlpImpl : public torch::nn::Module {
     torch::Tensor value;
     int64_t version = -1;
     const void* data = nullptr;
+    int64_t col0 = 0, cols = 0;  ///< the columns copied (cols 0: all)
   };
-  /// `param` in the compute dtype, remade when `param` changed since `copy` was made.
-  const torch::Tensor& low_precision_copy(const torch::Tensor& param, LowPrecisionCopy& copy) const;
+  /// `param` (or its columns [col0, col0 + cols) when cols > 0) in the compute dtype, contiguous,
+  /// remade when `param` changed since `copy` was made or the columns asked differ.
+  const torch::Tensor& low_precision_copy(const torch::Tensor& param, LowPrecisionCopy& copy, int64_t col0 = 0,
+                                          int64_t cols = 0) const;
+  /// Applies the activation of the hidden layers.
+  torch::Tensor activate(const torch::Tensor& h) const;
+  /// The layers from `first` on, applied to h (the compute dtype), output float32.
+  torch::Tensor forward_from(torch::Tensor h, size_t first);
 
   std::vector<torch::nn::Linear> layers_;
   MlpActivation activation_;
   torch::ScalarType compute_dtype_ = torch::kFloat32;
   std::vector<LowPrecisionCopy> copies_;  ///< weight, bias of layer 0, then of layer 1, ... (bfloat16 only)
+  LowPrecisionCopy head_copy_, tail_copy_;  ///< layer 0's weight columns for head_product / forward_with_head
+  int64_t head_cols_ = 0;                   ///< k of the last head_product (0: none yet)
 };
 TORCH_MODULE(Mlp);
 

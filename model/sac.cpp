@@ -8,6 +8,7 @@
 #include <ATen/CPUGeneratorImpl.h>
 
 #include "model/checkpoint.h"
+#include "model/fused_adam.h"
 #include "model/saliency.h"
 
 namespace lidarad::model {
@@ -265,9 +266,12 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
     const torch::Tensor q_next = torch::min(q1_target_->forward(x2), q2_target_->forward(x2)).squeeze(-1);
     target = sac_critic_target(rew, done, q_next, logp2, alpha, options_.gamma);
   }
-  const torch::Tensor x = torch::cat({o, a}, -1);
-  const torch::Tensor q1 = q1_->forward(x).squeeze(-1);
-  const torch::Tensor q2 = q2_->forward(x).squeeze(-1);
+  // Both critic passes below see the same observation, so each critic's product with it is made
+  // once: Q(o, a) = forward_with_head(head_product(o), a), the same function as forward(cat(o, a)).
+  const torch::Tensor head1 = q1_->head_product(o);
+  const torch::Tensor head2 = q2_->head_product(o);
+  const torch::Tensor q1 = q1_->forward_with_head(head1, a).squeeze(-1);
+  const torch::Tensor q2 = q2_->forward_with_head(head2, a).squeeze(-1);
   const torch::Tensor critic_loss = sac_critic_loss(q1, q2, target);
 
   // actor (and temperature) against the same, not yet updated critics, which are kept out of the graph
@@ -276,8 +280,8 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
   const torch::Tensor a_pi = torch::tanh(u) * action_scale_ + action_bias_;
   const torch::Tensor logp = squashed_gaussian_log_prob(g.mean, g.log_std, u, action_scale_);
   for (auto& p : critic_params_) p.requires_grad_(false);
-  const torch::Tensor x_pi = torch::cat({o, a_pi}, -1);
-  const torch::Tensor q_pi = torch::min(q1_->forward(x_pi), q2_->forward(x_pi)).squeeze(-1);
+  const torch::Tensor q_pi =
+      torch::min(q1_->forward_with_head(head1.detach(), a_pi), q2_->forward_with_head(head2.detach(), a_pi)).squeeze(-1);
   for (auto& p : critic_params_) p.requires_grad_(true);
   const torch::Tensor actor_loss = sac_actor_loss(logp, q_pi, alpha);
   const torch::Tensor alpha_loss = sac_alpha_loss(log_alpha_, logp, target_entropy_);
@@ -308,9 +312,9 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
     m.finite = false;
     return m;
   }
-  critic_opt_->step();
-  actor_opt_->step();
-  if (options_.auto_entropy) alpha_opt_->step();
+  fused_adam_step(*critic_opt_);
+  fused_adam_step(*actor_opt_);
+  if (options_.auto_entropy) fused_adam_step(*alpha_opt_);
   soft_update(*q1_target_, *q1_, options_.tau);
   soft_update(*q2_target_, *q2_, options_.tau);
   m.alpha = std::exp(log_alpha_.item<double>());

@@ -120,6 +120,68 @@ TEST(Mlp, Bfloat16ComputeKeepsFloat32ParametersAndMatchesFloat32) {
   EXPECT_LT(((bf->forward(x) - y_stepped).norm() / y_stepped.norm()).item<double>(), 0.02);
 }
 
+class MlpHead : public ::testing::TestWithParam<torch::ScalarType> {};
+
+// forward_with_head(head_product(x_head), x_tail) is forward(cat(x_head, x_tail)): the same values and
+// the same gradients for the parameters and x_tail, in either compute dtype; head.detach() keeps the
+// head columns of the first weight out of the backward pass.
+TEST_P(MlpHead, ForwardWithHeadIsForwardOfTheConcatenation) {
+  const torch::ScalarType dtype = GetParam();
+  // bfloat16: both sides round to 8 significant bits, at different points
+  const double tol = dtype == torch::kFloat32 ? 1e-5 : 0.03;
+  torch::manual_seed(11);
+  const std::vector<int64_t> hidden{32, 16};
+  Mlp whole(10, hidden, 3, MlpActivation::kTanh), split(10, hidden, 3, MlpActivation::kTanh);
+  soft_update(*split, *whole, 1.0);
+  whole->set_compute_dtype(dtype);
+  split->set_compute_dtype(dtype);
+  const torch::Tensor x_head = torch::randn({24, 8});
+  const torch::Tensor tail_w = torch::randn({24, 2}).requires_grad_(true);
+  const torch::Tensor tail_s = tail_w.detach().clone().requires_grad_(true);
+  const torch::Tensor y_w = whole->forward(torch::cat({x_head, tail_w}, -1));
+  const torch::Tensor head = split->head_product(x_head);
+  EXPECT_EQ(head.scalar_type(), dtype);
+  EXPECT_EQ(head.sizes(), (std::vector<int64_t>{24, 32}));
+  const torch::Tensor y_s = split->forward_with_head(head, tail_s);
+  EXPECT_EQ(y_s.scalar_type(), torch::kFloat32);
+  EXPECT_LT(((y_s - y_w).norm() / y_w.norm()).item<double>(), tol);
+  const torch::Tensor r = torch::randn({24, 3});
+  (y_w * r).sum().backward();
+  (y_s * r).sum().backward();
+  const auto pw = whole->named_parameters(), ps = split->named_parameters();
+  for (const auto& item : pw) {
+    const torch::Tensor& gw = item.value().grad();
+    const torch::Tensor& gs = ps[item.key()].grad();
+    ASSERT_TRUE(gs.defined()) << item.key();
+    EXPECT_EQ(gs.scalar_type(), torch::kFloat32);
+    EXPECT_LT(((gs - gw).norm() / gw.norm()).item<double>(), tol) << item.key();
+  }
+  ASSERT_TRUE(tail_s.grad().defined());
+  EXPECT_LT(((tail_s.grad() - tail_w.grad()).norm() / tail_w.grad().norm()).item<double>(), tol);
+
+  // a detached head: gradients reach the tail columns, the bias and the later layers only
+  split->zero_grad();
+  const torch::Tensor tail_d = tail_w.detach().clone().requires_grad_(true);
+  (split->forward_with_head(split->head_product(x_head).detach(), tail_d) * r).sum().backward();
+  const torch::Tensor g0 = ps["fc0.weight"].grad();
+  ASSERT_TRUE(g0.defined());
+  EXPECT_EQ(g0.narrow(1, 0, 8).abs().max().item<double>(), 0.0);
+  const torch::Tensor g0_whole_tail = pw["fc0.weight"].grad().narrow(1, 8, 2);
+  EXPECT_LT(((g0.narrow(1, 8, 2) - g0_whole_tail).norm() / g0_whole_tail.norm()).item<double>(), tol);
+  EXPECT_LT(((tail_d.grad() - tail_w.grad()).norm() / tail_w.grad().norm()).item<double>(), tol);
+
+  // shapes it cannot take
+  EXPECT_THROW(split->head_product(torch::randn({4, 10})), std::invalid_argument);  // no tail left
+  EXPECT_THROW(split->head_product(torch::randn({8})), std::invalid_argument);
+  EXPECT_THROW(split->forward_with_head(head, torch::randn({24, 3})), std::invalid_argument);  // head 8 + tail 3 != 10
+  EXPECT_THROW(split->forward_with_head(head, torch::randn({5, 2})), std::invalid_argument);
+}
+
+INSTANTIATE_TEST_SUITE_P(ComputeDtypes, MlpHead, ::testing::Values(torch::kFloat32, torch::kBFloat16),
+                         [](const ::testing::TestParamInfo<torch::ScalarType>& info) {
+                           return std::string(info.param == torch::kFloat32 ? "float32" : "bfloat16");
+                         });
+
 TEST(ModelFreeUtil, GradientsFiniteFindsAnyNonFiniteElement) {
   auto a = torch::zeros({3, 4}, torch::requires_grad()), b = torch::zeros({5}, torch::requires_grad());
   const auto undefined_grad = torch::zeros({2}, torch::requires_grad());
