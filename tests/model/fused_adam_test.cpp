@@ -31,6 +31,17 @@ torch::optim::Adam make_adam(Problem& pr) {
                              torch::optim::OptimizerParamGroup({pr.params[2]}, std::make_unique<torch::optim::AdamOptions>(second))});
 }
 
+// `steps` steps of both problems: Adam's own step on `ref`, `step_other` on `other`
+template <typename Step>
+void run_side_by_side(int steps, Problem& ref, torch::optim::Adam& adam_ref, Problem& other, Step step_other) {
+  for (int step = 0; step < steps; ++step) {
+    ref.set_gradients();
+    other.set_gradients();
+    adam_ref.step();
+    step_other();
+  }
+}
+
 double max_abs_diff(const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>& b) {
   double d = 0.0;
   for (size_t i = 0; i < a.size(); ++i) d = std::max(d, (a[i] - b[i]).abs().max().item<double>());
@@ -40,12 +51,7 @@ double max_abs_diff(const std::vector<torch::Tensor>& a, const std::vector<torch
 TEST(FusedAdam, MatchesAdamStepOverManySteps) {
   Problem ref(3), fused(3);
   auto adam_ref = make_adam(ref), adam_fused = make_adam(fused);
-  for (int step = 0; step < 200; ++step) {
-    ref.set_gradients();
-    fused.set_gradients();
-    adam_ref.step();
-    fused_adam_step(adam_fused);
-  }
+  run_side_by_side(200, ref, adam_ref, fused, [&] { fused_adam_step(adam_fused); });
   // float32 rounding only: the parameters moved by O(1) over the run
   EXPECT_LT(max_abs_diff(ref.params, fused.params), 1e-5);
   Problem start(3);
@@ -63,12 +69,7 @@ TEST(FusedAdam, StateIsAdamsAcrossMixedStepsAndACheckpoint) {
   // Adam's throughout (a state under other keys would restart Adam's moments and step count)
   Problem ref(8), mixed(8);
   auto adam_ref = make_adam(ref), adam_mixed = make_adam(mixed);
-  for (int step = 0; step < 50; ++step) {
-    ref.set_gradients();
-    mixed.set_gradients();
-    adam_ref.step();
-    fused_adam_step(adam_mixed);
-  }
+  run_side_by_side(50, ref, adam_ref, mixed, [&] { fused_adam_step(adam_mixed); });
   std::stringstream buffer;
   {
     torch::serialize::OutputArchive archive;
@@ -81,12 +82,7 @@ TEST(FusedAdam, StateIsAdamsAcrossMixedStepsAndACheckpoint) {
     archive.load_from(buffer);
     adam_loaded.load(archive);
   }
-  for (int step = 0; step < 50; ++step) {
-    ref.set_gradients();
-    mixed.set_gradients();
-    adam_ref.step();
-    adam_loaded.step();
-  }
+  run_side_by_side(50, ref, adam_ref, mixed, [&] { adam_loaded.step(); });
   EXPECT_LT(max_abs_diff(ref.params, mixed.params), 1e-5);
 }
 
@@ -112,12 +108,7 @@ TEST(FusedAdam, FallsBackToAdamForOptionsItDoesNotFuse) {
     else
       options.weight_decay(0.1);
     torch::optim::Adam adam_ref(ref.params, options), adam_fused(fused.params, options);
-    for (int step = 0; step < 20; ++step) {
-      ref.set_gradients();
-      fused.set_gradients();
-      adam_ref.step();
-      fused_adam_step(adam_fused);
-    }
+    run_side_by_side(20, ref, adam_ref, fused, [&] { fused_adam_step(adam_fused); });
     EXPECT_EQ(max_abs_diff(ref.params, fused.params), 0.0) << (amsgrad ? "amsgrad" : "weight decay");
   }
 }
