@@ -201,6 +201,18 @@ TEST(ModelFreeUtil, GradientsFiniteFindsAnyNonFiniteElement) {
   a.mutable_grad()[0][0] = std::numeric_limits<float>::infinity();
   a.mutable_grad()[1][0] = -std::numeric_limits<float>::infinity();
   EXPECT_FALSE(gradients_finite({a}));
+  // gradients that are not contiguous float32 take the general path
+  auto d = torch::zeros({4}, torch::TensorOptions().dtype(torch::kFloat64).requires_grad(true));
+  d.mutable_grad() = torch::ones({4}, torch::kFloat64);
+  EXPECT_TRUE(gradients_finite({d}));
+  d.mutable_grad()[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(gradients_finite({d}));
+  auto t = torch::zeros({3, 5}, torch::requires_grad());
+  t.mutable_grad() = torch::ones({5, 3}).t();  // a transposed view
+  ASSERT_FALSE(t.grad().is_contiguous());
+  EXPECT_TRUE(gradients_finite({t}));
+  t.mutable_grad()[1][4] = std::numeric_limits<float>::infinity();
+  EXPECT_FALSE(gradients_finite({t}));
 }
 
 TEST(ModelFreeUtil, SeededGeneratorIsolatesDefaultGenerator) {
