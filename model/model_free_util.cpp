@@ -20,7 +20,8 @@ std::string mlp_activation_name(MlpActivation activation) {
   return activation == MlpActivation::kReLU ? "relu" : "tanh";
 }
 
-MlpImpl::MlpImpl(int64_t in_dim, const std::vector<int64_t>& hidden, int64_t out_dim, MlpActivation activation)
+MlpImpl::MlpImpl(int64_t in_dim, const std::vector<int64_t>& hidden, int64_t out_dim, MlpActivation activation,
+                 bool layer_norm)
     : activation_(activation) {
   if (in_dim <= 0 || out_dim <= 0) throw std::invalid_argument("Mlp: input and output sizes must be positive");
   int64_t prev = in_dim;
@@ -29,6 +30,9 @@ MlpImpl::MlpImpl(int64_t in_dim, const std::vector<int64_t>& hidden, int64_t out
   for (size_t i = 0; i < sizes.size(); ++i) {
     if (sizes[i] <= 0) throw std::invalid_argument("Mlp: hidden sizes must be positive");
     layers_.push_back(register_module("fc" + std::to_string(i), torch::nn::Linear(prev, sizes[i])));
+    if (layer_norm && i + 1 < sizes.size())
+      norms_.push_back(register_module("ln" + std::to_string(i),
+                                       torch::nn::LayerNorm(torch::nn::LayerNormOptions({sizes[i]}))));
     prev = sizes[i];
   }
 }
@@ -114,15 +118,20 @@ const torch::Tensor& MlpImpl::low_precision_copy(const torch::Tensor& param, Low
   return copy.value;
 }
 
-torch::Tensor MlpImpl::activate(const torch::Tensor& h) const {
-  return activation_ == MlpActivation::kReLU ? torch::relu(h) : torch::tanh(h);
+torch::Tensor MlpImpl::activate(const torch::Tensor& h, size_t i) {
+  torch::Tensor x = h;
+  if (!norms_.empty()) {
+    x = h.scalar_type() == torch::kFloat32 ? norms_[i]->forward(h)
+                                          : norms_[i]->forward(h.to(torch::kFloat32)).to(h.scalar_type());
+  }
+  return activation_ == MlpActivation::kReLU ? torch::relu(x) : torch::tanh(x);
 }
 
 torch::Tensor MlpImpl::forward_from(torch::Tensor h, size_t first) {
   if (compute_dtype_ == torch::kFloat32) {
     for (size_t i = first; i < layers_.size(); ++i) {
       h = layers_[i]->forward(h);
-      if (i + 1 < layers_.size()) h = activate(h);
+      if (i + 1 < layers_.size()) h = activate(h, i);
     }
     return h;
   }
@@ -131,7 +140,7 @@ torch::Tensor MlpImpl::forward_from(torch::Tensor h, size_t first) {
     const torch::Tensor& w = layers_[i]->weight;
     const torch::Tensor& b = layers_[i]->bias;
     h = Bf16Linear::apply(h, w, b, low_precision_copy(w, copies_[2 * i]), low_precision_copy(b, copies_[2 * i + 1]));
-    if (i + 1 < layers_.size()) h = activate(h);
+    if (i + 1 < layers_.size()) h = activate(h, i);
   }
   return h.to(torch::kFloat32);
 }
@@ -170,7 +179,7 @@ torch::Tensor MlpImpl::forward_with_head(const torch::Tensor& head, const torch:
     h = head + Bf16Linear::apply(x_tail.to(compute_dtype_), w.narrow(1, k, m), b, low_precision_copy(w, tail_copy_, k, m),
                                  low_precision_copy(b, copies_[1]));
   }
-  return forward_from(layers_.size() > 1 ? activate(h) : h, 1);
+  return forward_from(layers_.size() > 1 ? activate(h, 0) : h, 1);
 }
 
 void MlpImpl::orthogonal_init(double hidden_gain, double output_gain) {

@@ -30,10 +30,14 @@ std::string mlp_activation_name(MlpActivation activation);
 torch::ScalarType parse_compute_dtype(const std::string& name);
 
 /// A fully connected network in -> hidden[0] -> ... -> hidden[n-1] -> out, with the activation
-/// after every hidden layer and a linear output.
+/// after every hidden layer and a linear output. With `layer_norm` every hidden layer's output is
+/// layer-normalised (learned gain and bias, LibTorch's LayerNorm, eps 1e-5) before its activation:
+/// Linear -> LayerNorm -> activation, the critic of Ball et al. 2023 (RLPD), which bounds how far
+/// a critic's values extrapolate from the states it was trained on.
 ///
-/// Input [B, in], output [B, out]. Layers are registered as "fc0", "fc1", ... so two Mlps of the
-/// same shape have the same parameter names (soft_update relies on it).
+/// Input [B, in], output [B, out]. Layers are registered as "fc0", "fc1", ... (and the norms as
+/// "ln0", "ln1", ...) so two Mlps of the same shape have the same parameter names (soft_update
+/// relies on it). The norms run in float32 for either compute dtype.
 ///
 /// The compute dtype (set_compute_dtype, float32 by default) is the dtype of the layers' matrix
 /// products, forward and backward. With bfloat16 the input is cast to bfloat16, each layer
@@ -48,7 +52,8 @@ torch::ScalarType parse_compute_dtype(const std::string& name);
 class MlpImpl : public torch::nn::Module {
  public:
   /// Builds the layers with LibTorch's default (Kaiming-uniform) initialisation.
-  MlpImpl(int64_t in_dim, const std::vector<int64_t>& hidden, int64_t out_dim, MlpActivation activation);
+  MlpImpl(int64_t in_dim, const std::vector<int64_t>& hidden, int64_t out_dim, MlpActivation activation,
+          bool layer_norm = false);
 
   /// [B, in] -> [B, out]; float32 output for either compute dtype.
   torch::Tensor forward(const torch::Tensor& x);
@@ -88,12 +93,13 @@ class MlpImpl : public torch::nn::Module {
   /// remade when `param` changed since `copy` was made or the columns asked differ.
   const torch::Tensor& low_precision_copy(const torch::Tensor& param, LowPrecisionCopy& copy, int64_t col0 = 0,
                                           int64_t cols = 0) const;
-  /// Applies the activation of the hidden layers.
-  torch::Tensor activate(const torch::Tensor& h) const;
+  /// Hidden layer i's output h (the compute dtype) after its norm (with layer_norm) and activation.
+  torch::Tensor activate(const torch::Tensor& h, size_t i);
   /// The layers from `first` on, applied to h (the compute dtype), output float32.
   torch::Tensor forward_from(torch::Tensor h, size_t first);
 
   std::vector<torch::nn::Linear> layers_;
+  std::vector<torch::nn::LayerNorm> norms_;  ///< one per hidden layer with layer_norm, else empty
   MlpActivation activation_;
   torch::ScalarType compute_dtype_ = torch::kFloat32;
   std::vector<LowPrecisionCopy> copies_;  ///< weight, bias of layer 0, then of layer 1, ... (bfloat16 only)

@@ -139,11 +139,11 @@ SacAgent::SacAgent(const ObservationSpec& spec, const SacOptions& options)
   const MlpActivation activation = parse_mlp_activation(options_.activation);
   with_seeded_default_generator(options_.seed, [&] {
     actor_ = Mlp(obs_dim_, options_.hidden_sizes, 2 * act_dim_, activation);
-    q1_ = Mlp(obs_dim_ + act_dim_, options_.hidden_sizes, 1, activation);
-    q2_ = Mlp(obs_dim_ + act_dim_, options_.hidden_sizes, 1, activation);
+    q1_ = Mlp(obs_dim_ + act_dim_, options_.hidden_sizes, 1, activation, options_.critic_layer_norm);
+    q2_ = Mlp(obs_dim_ + act_dim_, options_.hidden_sizes, 1, activation, options_.critic_layer_norm);
   });
-  q1_target_ = Mlp(obs_dim_ + act_dim_, options_.hidden_sizes, 1, activation);
-  q2_target_ = Mlp(obs_dim_ + act_dim_, options_.hidden_sizes, 1, activation);
+  q1_target_ = Mlp(obs_dim_ + act_dim_, options_.hidden_sizes, 1, activation, options_.critic_layer_norm);
+  q2_target_ = Mlp(obs_dim_ + act_dim_, options_.hidden_sizes, 1, activation, options_.critic_layer_norm);
   soft_update(*q1_target_, *q1_, 1.0);
   soft_update(*q2_target_, *q2_, 1.0);
   const torch::ScalarType compute_dtype = parse_compute_dtype(options_.compute_dtype);

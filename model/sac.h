@@ -24,6 +24,9 @@ namespace lidarad::model {
 struct SacOptions {
   std::vector<int64_t> hidden_sizes{256, 256};  ///< hidden layers of the actor and of each Q net
   std::string activation = "relu";              ///< hidden non-linearity, "relu" or "tanh"
+  /// Layer-normalise the Q networks' hidden layers (Linear -> LayerNorm -> activation, as RLPD's
+  /// critic; Mlp); the actor stays plain. Off by default (SB3 / CleanRL); docs/sac-ppo.md.
+  bool critic_layer_norm = false;
   /// dtype of the networks' matrix products, forward and backward: "float32" or "bfloat16" (mixed
   /// precision: weights, Adam states, losses, targets and replay stay float32; see Mlp). bfloat16
   /// is faster only where the CPU has bf16 instructions (AVX512_BF16 or AMX; oneDNN emulates them
@@ -65,6 +68,7 @@ struct SacOptions {
   static void fields(Self& o, Visitor& v) {
     v("hidden_sizes", o.hidden_sizes);
     v("activation", o.activation);
+    v("critic_layer_norm", o.critic_layer_norm);
     v("compute_dtype", o.compute_dtype);
     v("actor_lr", o.actor_lr);
     v("critic_lr", o.critic_lr);

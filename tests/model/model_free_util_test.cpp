@@ -120,18 +120,76 @@ TEST(Mlp, Bfloat16ComputeKeepsFloat32ParametersAndMatchesFloat32) {
   EXPECT_LT(((bf->forward(x) - y_stepped).norm() / y_stepped.norm()).item<double>(), 0.02);
 }
 
-class MlpHead : public ::testing::TestWithParam<torch::ScalarType> {};
+// With layer_norm every hidden layer is Linear -> LayerNorm -> activation, the norms are parameters
+// ("lnI.weight", "lnI.bias") that soft_update and the optimisers see, and the output layer has none.
+TEST(Mlp, LayerNormNormalisesEveryHiddenLayer) {
+  torch::manual_seed(17);
+  const std::vector<int64_t> hidden{16, 8};
+  Mlp plain(6, hidden, 2, MlpActivation::kReLU);
+  Mlp normed(6, hidden, 2, MlpActivation::kReLU, true);
+  const auto names = [](const Mlp& m) {
+    std::vector<std::string> out;
+    for (const auto& item : m->named_parameters()) out.push_back(item.key());
+    return out;
+  };
+  EXPECT_EQ(names(plain), (std::vector<std::string>{"fc0.weight", "fc0.bias", "fc1.weight", "fc1.bias", "fc2.weight",
+                                                    "fc2.bias"}));
+  EXPECT_EQ(names(normed), (std::vector<std::string>{"fc0.weight", "fc0.bias", "ln0.weight", "ln0.bias", "fc1.weight",
+                                                     "fc1.bias", "ln1.weight", "ln1.bias", "fc2.weight", "fc2.bias"}));
+  auto params = normed->named_parameters();
+  {
+    // gains and biases away from LayerNorm's initial 1 and 0, so that the check below sees them
+    torch::NoGradGuard no_grad;
+    for (const char* key : {"ln0.weight", "ln0.bias", "ln1.weight", "ln1.bias"}) params[key].uniform_(-1.5, 1.5);
+  }
+  const torch::Tensor x = torch::randn({5, 6});
+  // by hand: (h - mean) / sqrt(var + 1e-5) * gain + bias over each row, the biased variance
+  const auto norm = [&](const torch::Tensor& h, const std::string& ln) {
+    const torch::Tensor mean = h.mean(-1, true);
+    const torch::Tensor var = (h - mean).pow(2).mean(-1, true);
+    return (h - mean) / torch::sqrt(var + 1e-5) * params[ln + ".weight"] + params[ln + ".bias"];
+  };
+  torch::Tensor h = torch::relu(norm(torch::addmm(params["fc0.bias"], x, params["fc0.weight"].t()), "ln0"));
+  h = torch::relu(norm(torch::addmm(params["fc1.bias"], h, params["fc1.weight"].t()), "ln1"));
+  const torch::Tensor expected = torch::addmm(params["fc2.bias"], h, params["fc2.weight"].t());
+  const torch::Tensor y = normed->forward(x);
+  EXPECT_LT((y - expected).abs().max().item<double>(), 1e-5);
+  // a norm sees only its own row: scaling one sample's first-layer input does not move the others
+  const torch::Tensor x2 = x.clone();
+  x2[0] *= 3.0;
+  EXPECT_LT((normed->forward(x2).narrow(0, 1, 4) - y.narrow(0, 1, 4)).abs().max().item<double>(), 1e-6);
+  // soft_update carries the norms; an Mlp without them is a different parameter set
+  Mlp target(6, hidden, 2, MlpActivation::kReLU, true);
+  soft_update(*target, *normed, 1.0);
+  EXPECT_TRUE(torch::allclose(target->forward(x), y));
+  EXPECT_THROW(soft_update(*plain, *normed, 1.0), std::invalid_argument);
+  // bfloat16 products with float32 norms: close to the float32 network, gradients reach the gains
+  Mlp bf(6, hidden, 2, MlpActivation::kReLU, true);
+  soft_update(*bf, *normed, 1.0);
+  bf->set_compute_dtype(torch::kBFloat16);
+  const torch::Tensor y_bf = bf->forward(x);
+  EXPECT_EQ(y_bf.scalar_type(), torch::kFloat32);
+  EXPECT_LT(((y_bf - y).norm() / y.norm()).item<double>(), 0.03);
+  y_bf.sum().backward();
+  const torch::Tensor g = bf->named_parameters()["ln1.weight"].grad();
+  ASSERT_TRUE(g.defined());
+  EXPECT_EQ(g.scalar_type(), torch::kFloat32);
+  EXPECT_GT(g.abs().max().item<double>(), 0.0);
+}
+
+// (compute dtype, layer_norm)
+class MlpHead : public ::testing::TestWithParam<std::tuple<torch::ScalarType, bool>> {};
 
 // forward_with_head(head_product(x_head), x_tail) is forward(cat(x_head, x_tail)): the same values and
 // the same gradients for the parameters and x_tail, in either compute dtype; head.detach() keeps the
 // head columns of the first weight out of the backward pass.
 TEST_P(MlpHead, ForwardWithHeadIsForwardOfTheConcatenation) {
-  const torch::ScalarType dtype = GetParam();
+  const auto [dtype, layer_norm] = GetParam();
   // bfloat16: both sides round to 8 significant bits, at different points
   const double tol = dtype == torch::kFloat32 ? 1e-5 : 0.03;
   torch::manual_seed(11);
   const std::vector<int64_t> hidden{32, 16};
-  Mlp whole(10, hidden, 3, MlpActivation::kTanh), split(10, hidden, 3, MlpActivation::kTanh);
+  Mlp whole(10, hidden, 3, MlpActivation::kTanh, layer_norm), split(10, hidden, 3, MlpActivation::kTanh, layer_norm);
   soft_update(*split, *whole, 1.0);
   whole->set_compute_dtype(dtype);
   split->set_compute_dtype(dtype);
@@ -177,9 +235,11 @@ TEST_P(MlpHead, ForwardWithHeadIsForwardOfTheConcatenation) {
   EXPECT_THROW(split->forward_with_head(head, torch::randn({5, 2})), std::invalid_argument);
 }
 
-INSTANTIATE_TEST_SUITE_P(ComputeDtypes, MlpHead, ::testing::Values(torch::kFloat32, torch::kBFloat16),
-                         [](const ::testing::TestParamInfo<torch::ScalarType>& info) {
-                           return std::string(info.param == torch::kFloat32 ? "float32" : "bfloat16");
+INSTANTIATE_TEST_SUITE_P(ComputeDtypes, MlpHead,
+                         ::testing::Combine(::testing::Values(torch::kFloat32, torch::kBFloat16), ::testing::Bool()),
+                         [](const ::testing::TestParamInfo<std::tuple<torch::ScalarType, bool>>& info) {
+                           return std::string(std::get<0>(info.param) == torch::kFloat32 ? "float32" : "bfloat16") +
+                                  (std::get<1>(info.param) ? "_layer_norm" : "");
                          });
 
 TEST(ModelFreeUtil, GradientsFiniteFindsAnyNonFiniteElement) {

@@ -126,6 +126,10 @@ TEST(SacOptions, YamlRoundTripAndUnknownKey) {
   }
   EXPECT_THROW(SacOptions::from_yaml(YAML::Load("tau: 0")), std::invalid_argument);
   EXPECT_THROW(SacOptions::from_yaml(YAML::Load("batch_size: many")), std::invalid_argument);
+  EXPECT_FALSE(SacOptions::from_yaml(YAML::Load("{}")).critic_layer_norm);
+  EXPECT_TRUE(
+      SacOptions::from_yaml(YAML::Load(YAML::Dump(SacOptions::from_yaml(YAML::Load("critic_layer_norm: true")).to_yaml())))
+          .critic_layer_norm);
   EXPECT_EQ(SacOptions::from_yaml(YAML::Load("{}")).compute_dtype, "float32");
   EXPECT_EQ(SacOptions::from_yaml(YAML::Load(YAML::Dump(SacOptions::from_yaml(YAML::Load("compute_dtype: bfloat16"))
                                                             .to_yaml())))
@@ -305,6 +309,43 @@ TEST_P(SacCheckpoint, RestoresActionsAndNextUpdate) {
 
 INSTANTIATE_TEST_SUITE_P(ComputeDtypes, SacCheckpoint, ::testing::Values("float32", "bfloat16"),
                          [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
+// critic_layer_norm puts norms into both Q nets and their targets (moved by the Polyak update), not
+// into the actor, and a checkpoint carries them.
+TEST(SacAgent, CriticLayerNormNormsTheCriticsOnly) {
+  const auto has_norm = [](const Mlp& m) {
+    for (const auto& item : m->named_parameters())
+      if (item.key().rfind("ln", 0) == 0) return true;
+    return false;
+  };
+  SacOptions o = small_options();
+  o.critic_layer_norm = true;
+  SacAgent a(PointMass1D::spec(), o);
+  EXPECT_FALSE(has_norm(a.actor()));
+  for (const Mlp& q : {a.q1(), a.q2(), a.q1_target(), a.q2_target()}) EXPECT_TRUE(has_norm(q));
+  EXPECT_FALSE(has_norm(SacAgent(PointMass1D::spec(), small_options()).q1()));
+  feed(a, 60, 4);
+  // the critics' gains have learned, and the targets follow them by tau
+  const torch::Tensor gain = a.q1()->named_parameters()["ln0.weight"];
+  EXPECT_GT((gain - 1.0).abs().max().item<double>(), 0.0);
+  EXPECT_GT((a.q1_target()->named_parameters()["ln0.weight"] - 1.0).abs().max().item<double>(), 0.0);
+  const std::string dir = ::testing::TempDir() + "/sac_ln_ckpt_test";
+  std::filesystem::remove_all(dir);
+  a.save(dir);
+  SacOptions other = o;
+  other.seed = 99;
+  SacAgent b(PointMass1D::spec(), other);
+  b.load(dir);
+  EXPECT_TRUE(torch::equal(b.q1()->named_parameters()["ln0.weight"], gain));
+  const torch::Tensor x = torch::tensor({-0.4f, 0.1f, 0.3f, -0.2f}).reshape({1, 4});
+  EXPECT_TRUE(torch::equal(a.q2()->forward(x), b.q2()->forward(x)));
+  // a checkpoint of plain critics does not load into normed ones
+  SacAgent plain(PointMass1D::spec(), small_options());
+  feed(plain, 30, 5);
+  plain.save(dir);
+  EXPECT_ANY_THROW(b.load(dir));
+  std::filesystem::remove_all(dir);
+}
 
 TEST(SacAgent, ReplayIsFifoWithCapacityAndSurvivesCheckpoint) {
   const std::string dir = ::testing::TempDir() + "/sac_replay_test";

@@ -1,0 +1,137 @@
+// What a trained SAC critic believes along its own deterministic episode. For a SAC checkpoint and
+// one scenario seed it drives one episode with the deterministic policy tanh(mean) and prints, at
+// every --every-th step t: speed, the policy's action (acc, steer) and the mean of its stochastic
+// action E[tanh(u)] (u ~ N(mean, std), 256 draws), the soft critic min(Q1, Q2)(o_t, a) for the
+// policy's action and for each --acc value with the policy's steering, and G_t, the real
+// discounted return (the agent's gamma) of the rest of the episode from a_t on. A critic that
+// ranks throttles the way the env rewards them prefers a high throttle on an empty straight road;
+// docs/learning-runs.md ("Session 24") uses it to read why SAC's deterministic policy slows down.
+//
+//   bench_model_sac_probe --checkpoint runs/NAME[/checkpoints/step_N] [--scenario FILE]
+//       [--seed 10000] [--every 5] [--acc -1,-0.5,0,0.5,1]
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <torch/torch.h>
+#include <yaml-cpp/yaml.h>
+
+#include "apps/agent_factory.h"
+#include "apps/agent_policy.h"
+#include "apps/run_dir.h"
+#include "apps/scenario_loader.h"
+#include "cosim/driving_env.h"
+#include "model/process_settings.h"
+#include "model/sac.h"
+
+namespace {
+
+/// What the command line asks for (see main's options).
+struct SacProbeArgs {
+  std::string run_dir, scenario;
+  uint64_t seed = 10000;
+  int every = 5;
+  std::vector<double> accs{-1.0, -0.5, 0.0, 0.5, 1.0};
+};
+
+/// One step of the episode: what the policy saw and did, and what it received after.
+struct ProbeStep {
+  std::vector<float> obs;  ///< o_t, ObservationSpec::metadrive() entries
+  lidarad::Action action;  ///< a_t = tanh(mean(o_t)), the deterministic action
+  double speed_kmh = 0.0;  ///< ego speed at o_t, km/h
+  double reward = 0.0;     ///< r_{t+1}, received for a_t
+};
+
+int run_sac_probe(const SacProbeArgs& args) {
+  const auto ref = lidarad::apps::resolve_checkpoint(args.run_dir);
+  const YAML::Node config = YAML::LoadFile(ref.run.config());
+  const auto name = config["train"]["agent"].as<std::string>();
+  if (name != "sac") {
+    std::fprintf(stderr, "%s: '%s' is not a SAC run\n", args.run_dir.c_str(), name.c_str());
+    return 2;
+  }
+  const std::string scenario = args.scenario.empty() ? config["train"]["scenario"].as<std::string>() : args.scenario;
+  std::optional<double> density;
+  if (config["scenario"]["density"]) density = config["scenario"]["density"].as<double>();
+  const auto spec = lidarad::apps::load_spec(scenario, density);
+  auto agent_ptr = lidarad::apps::make_agent(name, lidarad::ObservationSpec::metadrive(), config["agent"],
+                                             config["train"]["seed"].as<uint64_t>(), "cpu");
+  lidarad::apps::load_agent_checkpoint(agent_ptr.get(), ref.checkpoint);
+  auto* agent = dynamic_cast<lidarad::model::SacAgent*>(agent_ptr.get());
+  const auto& opt = agent->options();
+  lidarad::cosim::DrivingEnv env(lidarad::apps::make_provider(spec), lidarad::cosim::EnvOptions{});
+
+  std::vector<ProbeStep> ep;
+  auto obs = env.reset(args.seed);
+  std::string end = "horizon";
+  for (;;) {
+    ProbeStep s;
+    s.obs = obs;
+    s.action = agent->act(obs, false).action;
+    s.speed_kmh = env.state().ego_speed * 3.6;
+    const auto r = env.step(s.action);
+    s.reward = r.reward;
+    ep.push_back(s);
+    obs = r.obs;
+    if (r.terminated || r.truncated) {
+      if (r.terminated) end = lidarad::cosim::to_string(r.info.reason);
+      break;
+    }
+  }
+  // G_t = r_{t+1} + gamma G_{t+1}: the real discounted return from o_t on with the policy's actions
+  std::vector<double> to_go(ep.size() + 1, 0.0);
+  for (size_t t = ep.size(); t-- > 0;) to_go[t] = ep[t].reward + opt.gamma * to_go[t + 1];
+
+  std::printf("%s (%s), scenario %s seed %llu: %zu steps, ended by %s; gamma %.3f, alpha %.4f\n", args.run_dir.c_str(),
+              ref.checkpoint.c_str(), spec.name.c_str(), static_cast<unsigned long long>(args.seed), ep.size(),
+              end.c_str(), opt.gamma, agent->alpha());
+  std::printf("%5s %6s %7s %7s %7s %7s | %8s", "t", "km/h", "acc", "steer", "E[acc]", "E[str]", "Q(pi)");
+  for (double a : args.accs) std::printf("  Q(a=%+.1f)", a);
+  std::printf(" | %8s\n", "G_t");
+
+  torch::NoGradGuard no_grad;
+  const int64_t obs_dim = static_cast<int64_t>(ep.front().obs.size());
+  const auto q_min = [&](const torch::Tensor& x, double acc, double steer) {
+    const auto a = torch::tensor({static_cast<float>(acc), static_cast<float>(steer)}).reshape({1, 2});
+    const auto in = torch::cat({x, a}, 1);
+    return torch::min(agent->q1()->forward(in), agent->q2()->forward(in)).item<double>();
+  };
+  for (size_t t = 0; t < ep.size(); t += static_cast<size_t>(args.every)) {
+    const auto& s = ep[t];
+    const auto x = torch::from_blob(const_cast<float*>(s.obs.data()), {1, obs_dim}, torch::kFloat32).clone();
+    // the stochastic policy's mean action: the actor's [mean, raw log std] as SacAgent::policy reads them
+    const auto out = agent->actor()->forward(x).chunk(2, -1);
+    const auto log_std = opt.log_std_min + 0.5 * (opt.log_std_max - opt.log_std_min) * (torch::tanh(out[1]) + 1.0);
+    const auto draws = torch::tanh(out[0] + torch::exp(log_std) * torch::randn({256, 2})).mean(0);
+    std::printf("%5zu %6.1f %7.3f %7.3f %7.3f %7.3f | %8.2f", t, s.speed_kmh, s.action.acc, s.action.steer,
+                draws[0].item<double>(), draws[1].item<double>(), q_min(x, s.action.acc, s.action.steer));
+    for (double a : args.accs) std::printf("  %9.2f", q_min(x, a, s.action.steer));
+    std::printf(" | %8.2f\n", to_go[t]);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"a SAC critic's values along its deterministic episode, beside the real discounted return"};
+  SacProbeArgs a;
+  app.add_option("--checkpoint", a.run_dir, "run directory written by `lidarad train --agent sac` (its latest checkpoint) or one of its checkpoints/step_N folders")->required();
+  app.add_option("--scenario", a.scenario, "scenario YAML (default: the run's own)");
+  app.add_option("--seed", a.seed, "scenario seed of the episode")->capture_default_str();
+  app.add_option("--every", a.every, "print every N-th step")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--acc", a.accs, "throttles (normalised, [-1, 1]) whose Q is printed beside the policy's")
+      ->delimiter(',')->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  lidarad::model::apply_process_settings(lidarad::model::ProcessSettings{});
+  try {
+    return run_sac_probe(a);
+  } catch (const std::exception& e) {
+    // a bad run folder, scenario or config is an input error, not a crash
+    std::fprintf(stderr, "bench_model_sac_probe: %s\n", e.what());
+    return 2;
+  }
+}
