@@ -42,6 +42,7 @@ void SacOptions::validate() const {
   if (replay_capacity < batch_size) fail("replay_capacity must be >= batch_size");
   if (warmup_steps < 0) fail("warmup_steps must be >= 0");
   if (updates_per_step < 0) fail("updates_per_step must be >= 0");
+  if (n_step < 1) fail("n_step must be >= 1");
   if (!(init_alpha > 0) || !std::isfinite(init_alpha)) fail("init_alpha must be a finite value > 0");
   if (target_entropy && !std::isfinite(*target_entropy)) fail("target_entropy must be finite");
   if (!(log_std_min < log_std_max)) fail("log_std_min must be < log_std_max");
@@ -65,6 +66,26 @@ torch::Tensor sac_critic_target(const torch::Tensor& reward, const torch::Tensor
                                 const torch::Tensor& next_q_min, const torch::Tensor& next_log_prob, double alpha,
                                 double gamma) {
   return reward + gamma * (1.0 - terminated) * (next_q_min - alpha * next_log_prob);
+}
+
+NStepReturn n_step_return(const std::vector<float>& reward, const std::vector<float>& terminated, int64_t capacity,
+                          int64_t row, int64_t n, double gamma, const std::function<bool(int64_t)>& continues) {
+  if (n < 1) throw std::invalid_argument("n_step_return: n must be >= 1");
+  const int64_t rows = static_cast<int64_t>(reward.size());
+  if (row < 0 || row >= rows || static_cast<int64_t>(terminated.size()) != rows || capacity < rows)
+    throw std::invalid_argument("n_step_return: row " + std::to_string(row) + " outside the replay's " +
+                                std::to_string(rows) + " rows");
+  NStepReturn out;
+  int64_t j = row;
+  for (int64_t k = 0;; ++k) {
+    out.reward += out.discount * static_cast<double>(reward[static_cast<size_t>(j)]);
+    out.discount *= gamma;
+    out.last = j;
+    out.terminated = terminated[static_cast<size_t>(j)] != 0.0f;
+    if (out.terminated || k + 1 >= n || !continues(j)) break;
+    j = (j + 1) % capacity;
+  }
+  return out;
 }
 
 torch::Tensor sac_critic_loss(const torch::Tensor& q1, const torch::Tensor& q2, const torch::Tensor& target) {
@@ -107,6 +128,15 @@ struct SacAgent::Replay {
       terminated[row] = t.terminated ? 1.0f : 0.0f;
     }
     next = (next + 1) % capacity;
+  }
+
+  /// Whether the row after row j holds the next step of j's episode: it is stored and not the
+  /// oldest row (which the cursor `next` points at once the replay is full), j did not terminate,
+  /// and its observation is j's next observation bit for bit (a new episode starts from a reset).
+  bool continues(int64_t j) const {
+    const int64_t k = (j + 1) % capacity;
+    if (k == next || k >= size || terminated[static_cast<size_t>(j)] != 0.0f) return false;
+    return std::equal(next_obs.begin() + j * obs_dim, next_obs.begin() + (j + 1) * obs_dim, obs.begin() + k * obs_dim);
   }
 };
 
@@ -237,21 +267,33 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
   const Replay& r = *replay_;
   const int64_t B = options_.batch_size;
   std::vector<float> obs(static_cast<size_t>(B * obs_dim_)), next_obs(obs.size()), act(static_cast<size_t>(B * act_dim_));
-  std::vector<float> reward(static_cast<size_t>(B)), term(static_cast<size_t>(B));
+  std::vector<float> reward(static_cast<size_t>(B)), term(static_cast<size_t>(B)), discount(static_cast<size_t>(B));
   std::uniform_int_distribution<int64_t> pick(0, r.size - 1);
+  const auto continues = [&r](int64_t j) { return r.continues(j); };
   for (int64_t b = 0; b < B; ++b) {
     const int64_t i = pick(rng_);
     std::copy_n(r.obs.begin() + i * obs_dim_, obs_dim_, obs.begin() + b * obs_dim_);
-    std::copy_n(r.next_obs.begin() + i * obs_dim_, obs_dim_, next_obs.begin() + b * obs_dim_);
     std::copy_n(r.act.begin() + i * act_dim_, act_dim_, act.begin() + b * act_dim_);
-    reward[static_cast<size_t>(b)] = r.reward[static_cast<size_t>(i)];
-    term[static_cast<size_t>(b)] = r.terminated[static_cast<size_t>(i)];
+    int64_t last = i;
+    if (options_.n_step == 1) {
+      reward[static_cast<size_t>(b)] = r.reward[static_cast<size_t>(i)];
+      term[static_cast<size_t>(b)] = r.terminated[static_cast<size_t>(i)];
+      discount[static_cast<size_t>(b)] = static_cast<float>(options_.gamma);
+    } else {
+      const NStepReturn n = n_step_return(r.reward, r.terminated, r.capacity, i, options_.n_step, options_.gamma, continues);
+      reward[static_cast<size_t>(b)] = static_cast<float>(n.reward);
+      term[static_cast<size_t>(b)] = n.terminated ? 1.0f : 0.0f;
+      discount[static_cast<size_t>(b)] = static_cast<float>(n.discount);
+      last = n.last;
+    }
+    std::copy_n(r.next_obs.begin() + last * obs_dim_, obs_dim_, next_obs.begin() + b * obs_dim_);
   }
   const torch::Tensor o = to_batch(obs, B, obs_dim_, device_);
   const torch::Tensor o2 = to_batch(next_obs, B, obs_dim_, device_);
   const torch::Tensor a = to_batch(act, B, act_dim_, device_);
   const torch::Tensor rew = to_batch(reward, B, 1, device_).squeeze(-1);
   const torch::Tensor done = to_batch(term, B, 1, device_).squeeze(-1);
+  const torch::Tensor disc = to_batch(discount, B, 1, device_).squeeze(-1);
   const double alpha = std::exp(log_alpha_.item<double>());
 
   // critic: soft Bellman target from the target networks and a fresh next action
@@ -264,7 +306,9 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
     const torch::Tensor logp2 = squashed_gaussian_log_prob(g2.mean, g2.log_std, u2, action_scale_);
     const torch::Tensor x2 = torch::cat({o2, a2}, -1);
     const torch::Tensor q_next = torch::min(q1_target_->forward(x2), q2_target_->forward(x2)).squeeze(-1);
-    target = sac_critic_target(rew, done, q_next, logp2, alpha, options_.gamma);
+    // with n_step 1 disc is gamma in every row: sac_critic_target's y, with gamma^m per row otherwise
+    target = options_.n_step == 1 ? sac_critic_target(rew, done, q_next, logp2, alpha, options_.gamma)
+                                  : rew + disc * (1.0 - done) * (q_next - alpha * logp2);
   }
   // Both critic passes below see the same observation, so each critic's product with it is made
   // once: Q(o, a) = forward_with_head(head_product(o), a), the same function as forward(cat(o, a)).

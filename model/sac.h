@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -43,6 +44,12 @@ struct SacOptions {
   /// "learning starts" of CleanRL/SB3). Counted over observe() calls.
   int64_t warmup_steps = 5000;
   int64_t updates_per_step = 1;   ///< gradient steps per observed env step after warm-up
+  /// Rewards summed into the critic's target before it bootstraps (n-step returns, >= 1; 1 is SAC's
+  /// one-step target, SB3 / CleanRL): y = sum_{k<m} gamma^k r_{t+k} + gamma^m (1 - d) (min Q'(o_{t+m},
+  /// a') - alpha log pi(a'|o_{t+m})), m <= n_step, cut where the episode ends (d: it terminated). The
+  /// intermediate steps' entropy terms are left out and the replayed actions after a_t are taken as
+  /// they were (no off-policy correction), as in SB3's n-step replay.
+  int64_t n_step = 1;
   bool auto_entropy = true;       ///< learn alpha towards target_entropy; false keeps alpha = init_alpha
   double init_alpha = 1.0;        ///< initial entropy temperature alpha (> 0)
   /// Entropy target H̄ in nats; unset means -|A| (minus the action dimension). YAML: "auto" or a number.
@@ -79,6 +86,7 @@ struct SacOptions {
     v("replay_capacity", o.replay_capacity);
     v("warmup_steps", o.warmup_steps);
     v("updates_per_step", o.updates_per_step);
+    v("n_step", o.n_step);
     v("auto_entropy", o.auto_entropy);
     v("init_alpha", o.init_alpha);
     v("target_entropy", o.target_entropy);
@@ -106,6 +114,21 @@ torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& mean, const torch:
 torch::Tensor sac_critic_target(const torch::Tensor& reward, const torch::Tensor& terminated,
                                 const torch::Tensor& next_q_min, const torch::Tensor& next_log_prob, double alpha,
                                 double gamma);
+
+/// The n-step part of a critic target (SacOptions::n_step) from replay row `row`: rows row, row + 1, ...
+/// (modulo `capacity`) are summed while the previous row continues its episode, at most `n` rows.
+struct NStepReturn {
+  double reward = 0.0;      ///< sum_{k<m} gamma^k r_{row+k}
+  double discount = 1.0;    ///< gamma^m, the weight of the bootstrap
+  bool terminated = false;  ///< the last row summed terminated the episode (no bootstrap)
+  int64_t last = 0;         ///< the last row summed: the target bootstraps from its next observation
+};
+
+/// `reward` and `terminated` are the replay's per-row columns; `continues(j)` says whether row
+/// (j + 1) % capacity holds the next step of row j's episode (the same episode, stored, not the
+/// overwritten oldest row). Throws std::invalid_argument for n < 1 or a row outside the columns.
+NStepReturn n_step_return(const std::vector<float>& reward, const std::vector<float>& terminated, int64_t capacity,
+                          int64_t row, int64_t n, double gamma, const std::function<bool(int64_t)>& continues);
 
 /// Critic loss MSE(q1, target) + MSE(q2, target) (CleanRL's sum). All [B]; returns a scalar.
 torch::Tensor sac_critic_loss(const torch::Tensor& q1, const torch::Tensor& q2, const torch::Tensor& target);

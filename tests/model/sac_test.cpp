@@ -106,6 +106,94 @@ TEST(SacLosses, TemperatureFallsWhenEntropyAboveTarget) {
   EXPECT_NEAR(log_alpha.item<double>(), -0.1, 1e-5);
 }
 
+// n-step sums on hand-computed values: a full window, a termination inside it, an episode break,
+// the wrap of the ring buffer, n = 1 (SAC's one-step target) and bad arguments.
+TEST(SacNStep, SumsRewardsUntilTheEpisodeEndsOrNRows) {
+  const std::vector<float> reward{1, 2, 3, 4, 5};
+  std::vector<float> term(5, 0.0f);
+  const auto always = [](int64_t) { return true; };
+  NStepReturn r = n_step_return(reward, term, 5, 0, 3, 0.5, always);
+  EXPECT_DOUBLE_EQ(r.reward, 1 + 0.5 * 2 + 0.25 * 3);
+  EXPECT_DOUBLE_EQ(r.discount, 0.125);
+  EXPECT_FALSE(r.terminated);
+  EXPECT_EQ(r.last, 2);
+  r = n_step_return(reward, term, 5, 0, 1, 0.5, always);
+  EXPECT_DOUBLE_EQ(r.reward, 1.0);
+  EXPECT_DOUBLE_EQ(r.discount, 0.5);
+  EXPECT_EQ(r.last, 0);
+  // the ring wraps: row 4 continues into row 0
+  r = n_step_return(reward, term, 5, 4, 2, 0.5, always);
+  EXPECT_DOUBLE_EQ(r.reward, 5 + 0.5 * 1);
+  EXPECT_EQ(r.last, 0);
+  // a termination at row 1 ends the sum there, without a bootstrap
+  term[1] = 1.0f;
+  r = n_step_return(reward, term, 5, 0, 3, 0.5, always);
+  EXPECT_DOUBLE_EQ(r.reward, 1 + 0.5 * 2);
+  EXPECT_TRUE(r.terminated);
+  EXPECT_EQ(r.last, 1);
+  // an episode that ends by truncation after row 2 (row 3 starts another): bootstrap from row 2
+  r = n_step_return(reward, term, 5, 2, 3, 0.5, [](int64_t j) { return j != 2; });
+  EXPECT_DOUBLE_EQ(r.reward, 3.0);
+  EXPECT_DOUBLE_EQ(r.discount, 0.5);
+  EXPECT_FALSE(r.terminated);
+  EXPECT_EQ(r.last, 2);
+  EXPECT_THROW(n_step_return(reward, term, 5, 0, 0, 0.5, always), std::invalid_argument);
+  EXPECT_THROW(n_step_return(reward, term, 5, 5, 3, 0.5, always), std::invalid_argument);
+  EXPECT_THROW(SacOptions::from_yaml(YAML::Load("n_step: 0")), std::invalid_argument);
+  EXPECT_EQ(SacOptions::from_yaml(YAML::Load("n_step: 3")).n_step, 3);
+}
+
+// Through the agent, with target networks that hardly move (tau 1e-4), so that a one-step critic
+// cannot learn a two-step return through its bootstrap: with n_step 2 Q(o0) learns r0 + gamma r1 of
+// an episode whose second step terminates, and a row followed by another episode's first row (a
+// reset observation, not its next observation) is not summed into it.
+TEST(SacNStep, CriticLearnsTheTwoStepReturnAndStopsAtAnEpisodeBreak) {
+  const auto train = [](int64_t n_step) {
+    SacOptions o = small_options();
+    o.n_step = n_step;
+    o.gamma = 0.9;
+    o.tau = 1e-4;
+    o.warmup_steps = 0;
+    o.batch_size = 4;
+    o.critic_lr = 3e-3;
+    auto agent = std::make_unique<SacAgent>(PointMass1D::spec(), o);
+    ActOutput a;
+    a.raw = {0.3, 0.0};
+    a.action = Action::from_array(a.raw);
+    // episode A: o0 -(1)-> o1 -(2, terminated)-> end; episode B: p0 -(1)-> p1, cut off (truncated);
+    // episode C: its reset observation r0 -(5, terminated)-> end, stored right after B's row
+    Transition a0 = make_transition({0.5f, 0.0f}, a, 1.0, {0.25f, 0.1f});
+    Transition a1 = make_transition({0.25f, 0.1f}, a, 2.0, {0.0f, 0.2f});
+    a1.terminated = true;
+    Transition b0 = make_transition({-0.5f, 0.0f}, a, 1.0, {-0.25f, -0.1f});
+    b0.truncated = true;
+    Transition c0 = make_transition({-0.75f, 0.3f}, a, 5.0, {-0.6f, 0.3f});
+    c0.terminated = true;
+    for (int k = 0; k < 600; ++k) {
+      for (const Transition* t : {&a0, &a1, &b0, &c0}) agent->observe(*t);
+      agent->update();
+    }
+    return agent;
+  };
+  const auto q = [](SacAgent& agent, float x, float v) {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor in = torch::tensor({x, v, 0.3f, 0.0f}).reshape({1, 4});
+    return torch::min(agent.q1()->forward(in), agent.q2()->forward(in)).item<double>();
+  };
+  const auto two = train(2);
+  std::cout << "[sac n-step] Q(o0) " << q(*two, 0.5f, 0.0f) << ", Q(o1) " << q(*two, 0.25f, 0.1f) << ", Q(r0) "
+            << q(*two, -0.75f, 0.3f) << ", Q(p0) " << q(*two, -0.5f, 0.0f) << "\n";
+  EXPECT_NEAR(q(*two, 0.5f, 0.0f), 1.0 + 0.9 * 2.0, 0.3);
+  EXPECT_NEAR(q(*two, 0.25f, 0.1f), 2.0, 0.3);
+  EXPECT_NEAR(q(*two, -0.75f, 0.3f), 5.0, 0.3);
+  // B's row bootstraps from its own next observation (near the untrained target's value), not 1 + 0.9 * 5
+  EXPECT_LT(q(*two, -0.5f, 0.0f), 3.0);
+  // the one-step critic stays far below the two-step return of o0 with these target networks
+  const auto one = train(1);
+  std::cout << "[sac n-step] one-step Q(o0) " << q(*one, 0.5f, 0.0f) << "\n";
+  EXPECT_LT(q(*one, 0.5f, 0.0f), 1.0 + 0.9 * 2.0 - 0.6);
+}
+
 TEST(SacOptions, YamlRoundTripAndUnknownKey) {
   SacOptions o = small_options();
   o.target_entropy = -1.5;
