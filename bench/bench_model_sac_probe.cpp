@@ -1,7 +1,8 @@
 // What a trained SAC critic believes along its own deterministic episode. For a SAC checkpoint and
 // one scenario seed it drives one episode with the deterministic policy tanh(mean) and prints, at
 // every --every-th step t: speed, the policy's action (acc, steer) and the mean of its stochastic
-// action E[tanh(u)] (u ~ N(mean, std), 256 draws), the soft critic min(Q1, Q2)(o_t, a) for the
+// action E[tanh(u)] (u ~ N(mean, std), 256 draws) and its entropy H (nats, the squashed density's,
+// estimated from the same draws), the soft critic min(Q1, Q2)(o_t, a) for the
 // policy's action and for each --acc value with the policy's steering, and G_t, the real
 // discounted return (the agent's gamma) of the rest of the episode from a_t on. A critic that
 // ranks throttles the way the env rewards them prefers a high throttle on an empty straight road;
@@ -88,7 +89,7 @@ int run_sac_probe(const SacProbeArgs& args) {
   std::printf("%s (%s), scenario %s seed %llu: %zu steps, ended by %s; gamma %.3f, alpha %.4f\n", args.run_dir.c_str(),
               ref.checkpoint.c_str(), spec.name.c_str(), static_cast<unsigned long long>(args.seed), ep.size(),
               end.c_str(), opt.gamma, agent->alpha());
-  std::printf("%5s %6s %7s %7s %7s %7s | %8s", "t", "km/h", "acc", "steer", "E[acc]", "E[str]", "Q(pi)");
+  std::printf("%5s %6s %7s %7s %7s %7s %6s | %8s", "t", "km/h", "acc", "steer", "E[acc]", "E[str]", "H", "Q(pi)");
   for (double a : args.accs) std::printf("  Q(a=%+.1f)", a);
   std::printf(" | %8s\n", "G_t");
 
@@ -105,9 +106,13 @@ int run_sac_probe(const SacProbeArgs& args) {
     // the stochastic policy's mean action: the actor's [mean, raw log std] as SacAgent::policy reads them
     const auto out = agent->actor()->forward(x).chunk(2, -1);
     const auto log_std = opt.log_std_min + 0.5 * (opt.log_std_max - opt.log_std_min) * (torch::tanh(out[1]) + 1.0);
-    const auto draws = torch::tanh(out[0] + torch::exp(log_std) * torch::randn({256, 2})).mean(0);
-    std::printf("%5zu %6.1f %7.3f %7.3f %7.3f %7.3f | %8.2f", t, s.speed_kmh, s.action.acc, s.action.steer,
-                draws[0].item<double>(), draws[1].item<double>(), q_min(x, s.action.acc, s.action.steer));
+    const auto u = out[0] + torch::exp(log_std) * torch::randn({256, 2});
+    const auto draws = torch::tanh(u).mean(0);
+    // the policy's entropy at o_t, nats: -E[log pi(a|o_t)] over the draws (the squashed density)
+    const double entropy =
+        -lidarad::model::squashed_gaussian_log_prob(out[0].expand({256, 2}), log_std.expand({256, 2}), u).mean().item<double>();
+    std::printf("%5zu %6.1f %7.3f %7.3f %7.3f %7.3f %6.2f | %8.2f", t, s.speed_kmh, s.action.acc, s.action.steer,
+                draws[0].item<double>(), draws[1].item<double>(), entropy, q_min(x, s.action.acc, s.action.steer));
     for (double a : args.accs) std::printf("  %9.2f", q_min(x, a, s.action.steer));
     std::printf(" | %8.2f\n", to_go[t]);
   }
