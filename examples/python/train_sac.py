@@ -4,8 +4,9 @@
     PYTHONPATH=build/python /usr/bin/python3 examples/python/train_sac.py \
         --scenario scenarios/straight.yaml --density 0 --steps 30000 --out runs/py_sac
 
-Needs Debian's python3-torch (not a CI dependency). The recipe is lidarad's CPU SAC
-(configs/cpu/sac.yaml): two hidden layers of 256, Adam 3e-4, batch 256, gamma 0.99, tau 0.005,
+Needs Debian's python3-torch (not a CI dependency). The recipe is lidarad's CPU SAC as it was
+before session 24 (configs/cpu/sac.yaml then; it has used gamma 0.95 since, --gamma 0.95 here):
+two hidden layers of 256, Adam 3e-4, batch 256, gamma 0.99 (--gamma), tau 0.005,
 5,000 uniform-random warm-up steps, one update per env step, automatic temperature started at
 alpha = 0.02 with target entropy -2. Every --eval-every env steps (at the next episode end) the
 deterministic policy (tanh of the mean) drives the scenario's first --eval-episodes evaluation
@@ -111,6 +112,7 @@ def main():
     p.add_argument("--hidden", type=int, default=256)
     p.add_argument("--batch", type=int, default=256)
     p.add_argument("--init-alpha", type=float, default=0.02)
+    p.add_argument("--gamma", type=float, default=0.99, help="discount per env step (lidarad's recipe: 0.95 since session 24)")
     p.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
     p.add_argument("--out", default="", help="folder for curve.csv and actor.pt ('' = none)")
     args = p.parse_args()
@@ -134,7 +136,7 @@ def main():
     actor_opt = torch.optim.Adam(actor.parameters(), lr=3e-4)
     q_opt = torch.optim.Adam(list(q1.parameters()) + list(q2.parameters()), lr=3e-4)
     alpha_opt = torch.optim.Adam([log_alpha], lr=3e-4)
-    gamma, tau = 0.99, 0.005
+    gamma, tau = args.gamma, 0.005
     replay = Replay(args.steps, obs_dim, act_dim, rng)
 
     curve = []
