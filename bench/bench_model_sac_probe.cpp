@@ -18,14 +18,9 @@
 
 #include <CLI/CLI.hpp>
 #include <torch/torch.h>
-#include <yaml-cpp/yaml.h>
 
-#include "apps/agent_factory.h"
-#include "apps/agent_policy.h"
-#include "apps/run_dir.h"
-#include "apps/scenario_loader.h"
+#include "bench/probe_support.h"
 #include "cosim/driving_env.h"
-#include "model/process_settings.h"
 #include "model/sac.h"
 
 namespace {
@@ -47,21 +42,13 @@ struct ProbeStep {
 };
 
 int run_sac_probe(const SacProbeArgs& args) {
-  const auto ref = lidarad::apps::resolve_checkpoint(args.run_dir);
-  const YAML::Node config = YAML::LoadFile(ref.run.config());
-  const auto name = config["train"]["agent"].as<std::string>();
-  if (name != "sac") {
-    std::fprintf(stderr, "%s: '%s' is not a SAC run\n", args.run_dir.c_str(), name.c_str());
+  const auto run = lidarad::bench::load_probed_run(args.run_dir, args.scenario);
+  auto* agent = dynamic_cast<lidarad::model::SacAgent*>(run.agent.get());
+  if (!agent) {
+    std::fprintf(stderr, "%s: '%s' is not a SAC run\n", args.run_dir.c_str(), run.agent_name.c_str());
     return 2;
   }
-  const std::string scenario = args.scenario.empty() ? config["train"]["scenario"].as<std::string>() : args.scenario;
-  std::optional<double> density;
-  if (config["scenario"]["density"]) density = config["scenario"]["density"].as<double>();
-  const auto spec = lidarad::apps::load_spec(scenario, density);
-  auto agent_ptr = lidarad::apps::make_agent(name, lidarad::ObservationSpec::metadrive(), config["agent"],
-                                             config["train"]["seed"].as<uint64_t>(), "cpu");
-  lidarad::apps::load_agent_checkpoint(agent_ptr.get(), ref.checkpoint);
-  auto* agent = dynamic_cast<lidarad::model::SacAgent*>(agent_ptr.get());
+  const auto& spec = run.spec;
   const auto& opt = agent->options();
   lidarad::cosim::DrivingEnv env(lidarad::apps::make_provider(spec), lidarad::cosim::EnvOptions{});
 
@@ -87,7 +74,7 @@ int run_sac_probe(const SacProbeArgs& args) {
   for (size_t t = ep.size(); t-- > 0;) to_go[t] = ep[t].reward + opt.gamma * to_go[t + 1];
 
   std::printf("%s (%s), scenario %s seed %llu: %zu steps, ended by %s; gamma %.3f, alpha %.4f\n", args.run_dir.c_str(),
-              ref.checkpoint.c_str(), spec.name.c_str(), static_cast<unsigned long long>(args.seed), ep.size(),
+              run.ref.checkpoint.c_str(), spec.name.c_str(), static_cast<unsigned long long>(args.seed), ep.size(),
               end.c_str(), opt.gamma, agent->alpha());
   std::printf("%5s %6s %7s %7s %7s %7s %6s | %8s", "t", "km/h", "acc", "steer", "E[acc]", "E[str]", "H", "Q(pi)");
   for (double a : args.accs) std::printf("  Q(a=%+.1f)", a);
@@ -130,13 +117,5 @@ int main(int argc, char** argv) {
   app.add_option("--every", a.every, "print every N-th step")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--acc", a.accs, "throttles (normalised, [-1, 1]) whose Q is printed beside the policy's")
       ->delimiter(',')->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
-  lidarad::model::apply_process_settings(lidarad::model::ProcessSettings{});
-  try {
-    return run_sac_probe(a);
-  } catch (const std::exception& e) {
-    // a bad run folder, scenario or config is an input error, not a crash
-    std::fprintf(stderr, "bench_model_sac_probe: %s\n", e.what());
-    return 2;
-  }
+  return lidarad::bench::probe_main(app, argc, argv, "bench_model_sac_probe", [&] { return run_sac_probe(a); });
 }

@@ -33,14 +33,10 @@
 #include <torch/torch.h>
 #include <yaml-cpp/yaml.h>
 
-#include "apps/agent_factory.h"
-#include "apps/agent_policy.h"
-#include "apps/run_dir.h"
-#include "apps/scenario_loader.h"
+#include "bench/probe_support.h"
 #include "cosim/driving_env.h"
 #include "model/lidar_ad_rawm.h"
 #include "model/model_free_util.h"
-#include "model/process_settings.h"
 #include "model/wm_agent.h"
 
 namespace fs = std::filesystem;
@@ -75,19 +71,13 @@ struct ProbeArgs {
 };
 
 int run_probe(const ProbeArgs& args) {
-  const auto& [run_dir, given_scenario, seed, warmup, steps, along, probes] = args;
-  std::string scenario = given_scenario;
-  const auto ref = lidarad::apps::resolve_checkpoint(run_dir);
-  const YAML::Node config = YAML::LoadFile(ref.run.config());
-  const auto name = config["train"]["agent"].as<std::string>();
-  if (scenario.empty()) scenario = config["train"]["scenario"].as<std::string>();
-  std::optional<double> density;
-  if (config["scenario"]["density"]) density = config["scenario"]["density"].as<double>();
-  const auto spec = lidarad::apps::load_spec(scenario, density);
-  auto agent_ptr = lidarad::apps::make_agent(name, lidarad::ObservationSpec::metadrive(), config["agent"],
-                                             config["train"]["seed"].as<uint64_t>(), "cpu");
-  lidarad::apps::load_agent_checkpoint(agent_ptr.get(), ref.checkpoint);
-  auto* agent = dynamic_cast<lidarad::model::wm::WorldModelAgent*>(agent_ptr.get());
+  const auto& [run_dir, scenario, seed, warmup, steps, along, probes] = args;
+  const auto run = lidarad::bench::load_probed_run(run_dir, scenario);
+  const auto& config = run.config;
+  const auto& name = run.agent_name;
+  const auto& spec = run.spec;
+  const auto& ref = run.ref;
+  auto* agent = dynamic_cast<lidarad::model::wm::WorldModelAgent*>(run.agent.get());
   if (!agent) {
     std::fprintf(stderr, "%s: '%s' is not a world-model agent\n", run_dir.c_str(), name.c_str());
     return 2;
@@ -229,13 +219,5 @@ int main(int argc, char** argv) {
   app.add_option("--steps", a.steps, "steps each probe action is held")->capture_default_str();
   app.add_option("--probe", a.probes, "held actions ACC,STEER (normalised, [-1, 1])")->capture_default_str();
   app.add_option("--along", a.along, "instead of probes: follow the policy's own episode, imagining H steps ahead of each step");
-  CLI11_PARSE(app, argc, argv);
-  lidarad::model::apply_process_settings(lidarad::model::ProcessSettings{});
-  try {
-    return run_probe(a);
-  } catch (const std::exception& e) {
-    // a bad run folder, scenario or config is an input error, not a crash
-    std::fprintf(stderr, "bench_model_wm_probe: %s\n", e.what());
-    return 2;
-  }
+  return lidarad::bench::probe_main(app, argc, argv, "bench_model_wm_probe", [&] { return run_probe(a); });
 }
