@@ -81,6 +81,7 @@ int run_sac_probe(const SacProbeArgs& args) {
   std::printf(" | %8s\n", "G_t");
 
   torch::NoGradGuard no_grad;
+  torch::manual_seed(args.seed);  // the policy draws below: the same printout for the same arguments
   const int64_t obs_dim = static_cast<int64_t>(ep.front().obs.size());
   const auto q_min = [&](const torch::Tensor& x, double acc, double steer) {
     const auto a = torch::tensor({static_cast<float>(acc), static_cast<float>(steer)}).reshape({1, 2});
@@ -90,14 +91,13 @@ int run_sac_probe(const SacProbeArgs& args) {
   for (size_t t = 0; t < ep.size(); t += static_cast<size_t>(args.every)) {
     const auto& s = ep[t];
     const auto x = torch::from_blob(const_cast<float*>(s.obs.data()), {1, obs_dim}, torch::kFloat32).clone();
-    // the stochastic policy's mean action: the actor's [mean, raw log std] as SacAgent::policy reads them
-    const auto out = agent->actor()->forward(x).chunk(2, -1);
-    const auto log_std = opt.log_std_min + 0.5 * (opt.log_std_max - opt.log_std_min) * (torch::tanh(out[1]) + 1.0);
-    const auto u = out[0] + torch::exp(log_std) * torch::randn({256, 2});
+    // the stochastic policy at o_t: the mean of its action and its entropy -E[log pi(a|o_t)] (nats,
+    // the squashed density) over 256 draws
+    const auto g = agent->policy(x);
+    const auto mean = g.mean.expand({256, 2}), log_std = g.log_std.expand({256, 2});
+    const auto u = mean + torch::exp(log_std) * torch::randn({256, 2});
     const auto draws = torch::tanh(u).mean(0);
-    // the policy's entropy at o_t, nats: -E[log pi(a|o_t)] over the draws (the squashed density)
-    const double entropy =
-        -lidarad::model::squashed_gaussian_log_prob(out[0].expand({256, 2}), log_std.expand({256, 2}), u).mean().item<double>();
+    const double entropy = -lidarad::model::squashed_gaussian_log_prob(mean, log_std, u).mean().item<double>();
     std::printf("%5zu %6.1f %7.3f %7.3f %7.3f %7.3f %6.2f | %8.2f", t, s.speed_kmh, s.action.acc, s.action.steer,
                 draws[0].item<double>(), draws[1].item<double>(), entropy, q_min(x, s.action.acc, s.action.steer));
     for (double a : args.accs) std::printf("  %9.2f", q_min(x, a, s.action.steer));

@@ -267,7 +267,8 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
   const Replay& r = *replay_;
   const int64_t B = options_.batch_size;
   std::vector<float> obs(static_cast<size_t>(B * obs_dim_)), next_obs(obs.size()), act(static_cast<size_t>(B * act_dim_));
-  std::vector<float> reward(static_cast<size_t>(B)), term(static_cast<size_t>(B)), discount(static_cast<size_t>(B));
+  std::vector<float> reward(static_cast<size_t>(B)), term(static_cast<size_t>(B));
+  std::vector<float> discount(options_.n_step > 1 ? static_cast<size_t>(B) : 0);  // gamma^m per row (n_step > 1)
   std::uniform_int_distribution<int64_t> pick(0, r.size - 1);
   const auto continues = [&r](int64_t j) { return r.continues(j); };
   for (int64_t b = 0; b < B; ++b) {
@@ -278,7 +279,6 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
     if (options_.n_step == 1) {
       reward[static_cast<size_t>(b)] = r.reward[static_cast<size_t>(i)];
       term[static_cast<size_t>(b)] = r.terminated[static_cast<size_t>(i)];
-      discount[static_cast<size_t>(b)] = static_cast<float>(options_.gamma);
     } else {
       const NStepReturn n = n_step_return(r.reward, r.terminated, r.capacity, i, options_.n_step, options_.gamma, continues);
       reward[static_cast<size_t>(b)] = static_cast<float>(n.reward);
@@ -293,7 +293,6 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
   const torch::Tensor a = to_batch(act, B, act_dim_, device_);
   const torch::Tensor rew = to_batch(reward, B, 1, device_).squeeze(-1);
   const torch::Tensor done = to_batch(term, B, 1, device_).squeeze(-1);
-  const torch::Tensor disc = to_batch(discount, B, 1, device_).squeeze(-1);
   const double alpha = std::exp(log_alpha_.item<double>());
 
   // critic: soft Bellman target from the target networks and a fresh next action
@@ -306,9 +305,10 @@ SacAgent::StepMetrics SacAgent::gradient_step() {
     const torch::Tensor logp2 = squashed_gaussian_log_prob(g2.mean, g2.log_std, u2, action_scale_);
     const torch::Tensor x2 = torch::cat({o2, a2}, -1);
     const torch::Tensor q_next = torch::min(q1_target_->forward(x2), q2_target_->forward(x2)).squeeze(-1);
-    // with n_step 1 disc is gamma in every row: sac_critic_target's y, with gamma^m per row otherwise
-    target = options_.n_step == 1 ? sac_critic_target(rew, done, q_next, logp2, alpha, options_.gamma)
-                                  : rew + disc * (1.0 - done) * (q_next - alpha * logp2);
+    // n_step 1: sac_critic_target's y; otherwise the same with gamma^m per row
+    target = options_.n_step == 1
+                 ? sac_critic_target(rew, done, q_next, logp2, alpha, options_.gamma)
+                 : rew + to_batch(discount, B, 1, device_).squeeze(-1) * (1.0 - done) * (q_next - alpha * logp2);
   }
   // Both critic passes below see the same observation, so each critic's product with it is made
   // once: Q(o, a) = forward_with_head(head_product(o), a), the same function as forward(cat(o, a)).

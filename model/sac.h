@@ -176,6 +176,10 @@ class SacAgent : public Agent {
   double alpha() const;                                      ///< current entropy temperature
   double target_entropy() const { return target_entropy_; }  ///< resolved H̄, nats
 
+  /// The policy's pre-tanh Gaussian at `obs` [B, obs_dim] (the actor's mean and its log std
+  /// rescaled into [log_std_min, log_std_max]); for the losses, act() and diagnostics.
+  SquashedGaussian policy(const torch::Tensor& obs);
+
   /// The networks, for tests and diagnostics.
   Mlp actor() const { return actor_; }
   Mlp q1() const { return q1_; }
@@ -187,7 +191,6 @@ class SacAgent : public Agent {
   struct Replay;
   struct StepMetrics;
 
-  SquashedGaussian policy(const torch::Tensor& obs);
   StepMetrics gradient_step();
 
   ObservationSpec spec_;
